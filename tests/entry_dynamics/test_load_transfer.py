@@ -144,3 +144,34 @@ def test_rigid_mesh_and_bad_shapes(human: SurfaceMesh) -> None:
     with pytest.raises(GeometryError, match="shape"):
         rib_node_loads(human, np.zeros((10, 3)))
 
+
+
+def test_split_rule_conserves_force_and_moves_each_row_to_its_centre(human: SurfaceMesh) -> None:
+    forces = aero_panel_forces(human, 4.0)
+    outer = rib_node_loads(human, forces, "outer_node")
+    split = rib_node_loads(human, forces, "split")
+    # same total per rib (force conservation)
+    assert np.allclose(split.sum(axis=1), outer.sum(axis=1), rtol=1e-12)
+    # moment about the hinge: every row's resultant moves from its outer node x_k to the row
+    # centre (x_{k-1} + x_k) / 2, i.e. inward by half a row
+    x = human.rib_x_m
+    shift = 0.5 * np.diff(x)
+    expected = outer @ x - outer[:, 1:] @ shift
+    assert np.allclose(split @ x, expected, rtol=1e-12)
+    assert np.all(split[:, 0] > 0.0)  # the hinge takes half of the first row
+
+
+def test_split_rule_hand_calculation_on_uniform_pressure() -> None:
+    geom = SphereConeGeometry(16.0, 4.5, 1.125, 70.0, 8, 6, 4)
+    mesh = build_mesh(geom)
+    rows = rib_node_loads(mesh, uniform_pressure_forces(mesh, 3000.0))[:, 1:]  # row k -> node k
+    split = rib_node_loads(mesh, uniform_pressure_forces(mesh, 3000.0), "split")
+    expected = np.zeros_like(split)
+    expected[:, :-1] += 0.5 * rows
+    expected[:, 1:] += 0.5 * rows
+    assert np.allclose(split, expected, rtol=1e-12)
+
+
+def test_unknown_rule_is_named(human: SurfaceMesh) -> None:
+    with pytest.raises(GeometryError, match="'centroid'"):
+        rib_node_loads(human, np.zeros((human.n_triangles, 3)), "centroid")  # type: ignore[arg-type]

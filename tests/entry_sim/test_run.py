@@ -90,6 +90,22 @@ def test_rigid_time_step_study_changes_less_than_1_percent() -> None:
     assert coarse["peak_g_load"] != fine["peak_g_load"]
 
 
+def test_heating_nose_radius_scaled_with_diameter_follows_sutton_graves() -> None:
+    """`heating.nose_radius_per_diameter`: heating only (no feedback), q ~ Rn^-1/2 exactly."""
+    base = [
+        "vehicle.diameter_m=21", "vehicle.ribs.flexible=false", "vehicle.ribs.elements=3",
+        "vehicle.nose_rings=4", "vehicle.cone_rings=2", "simulation.dt_s=0.2",
+        "simulation.stop_altitude_m=30000",
+    ]
+    fixed = run_mission(missions.get("human-cargo", base))
+    scaled = run_mission(missions.get("human-cargo", [*base, "heating.nose_radius_per_diameter=0.175"]))
+    rn_fixed, rn_scaled = 2.8, 0.175 * 21.0
+    ratio = scaled.trajectory["heat_flux_w_cm2"] / fixed.trajectory["heat_flux_w_cm2"]
+    assert np.allclose(ratio, math.sqrt(rn_fixed / rn_scaled), rtol=1e-12)
+    for column in ("altitude_m", "velocity_mps", "dynamic_pressure_pa"):
+        assert np.array_equal(scaled.trajectory[column], fixed.trajectory[column])
+
+
 def _cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
         [sys.executable, "-m", "entry_sim.cli", *args], capture_output=True, text=True, timeout=300, cwd=cwd,

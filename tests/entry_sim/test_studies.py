@@ -70,6 +70,11 @@ def test_convergence_load_points_converge_from_above(studies: dict[str, tuple[St
     # elements with the load points as nodes are nodally exact for constant EI)
     for r in rows:
         assert _f(r["fe_same_point_loads_m"]) == pytest.approx(_f(r["exact_integration_m"]), rel=1e-9)
+    # the split load transfer (half of each row to each node) converges faster: second order
+    split = [_f(r["split_rule_diff_pct"]) for r in rows]
+    assert all(abs(s) < e for s, e in zip(split, errors, strict=True))
+    assert abs(split[1]) < 5.0  # 15 load points
+    assert abs(split[1]) / abs(split[2]) > 3.0  # 15 -> 30: about a quarter (second order)
 
 
 def test_convergence_time_step_changes_are_small(studies: dict[str, tuple[StudyResult, Path]]) -> None:

@@ -93,6 +93,24 @@ def test_table2_trend_load_points() -> None:
         assert abs(trapezoid[n] / exact[n] - 1.0) < 0.01
 
 
+def test_split_rule_converges_second_order_under_one_percent_at_15() -> None:
+    # Each row's load half on each of its nodes (entry_dynamics load_transfer rule "split"):
+    # the row resultant sits at the row centre, so the lumping error is O(h^2), like the
+    # trapezoid integration's (which dominates and makes the tip slightly low).
+    reference = converged_tip_m()
+    errors = {}
+    for n in LOAD_POINTS:
+        x = np.linspace(0.0, L_M, n + 1)
+        rows = outer_node_loads(x)[1:]
+        loads = np.zeros_like(x)
+        loads[:-1] += 0.5 * rows
+        loads[1:] += 0.5 * rows
+        errors[n] = float(rib_deflection(x, loads, np.full(x.size, EI), A_M)[-1]) / reference - 1.0
+    assert abs(errors[15]) < 0.01
+    for n in (15, 30, 60):
+        assert 3.0 < errors[n] / errors[2 * n] < 5.0  # second order: quarter per doubling
+
+
 def test_exact_method_matches_fe_with_the_same_lumped_loads() -> None:
     for n in (5, 15):
         x = np.linspace(0.0, L_M, n + 1)

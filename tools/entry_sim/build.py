@@ -75,6 +75,12 @@ def geometry_of(config: MissionConfig) -> SphereConeGeometry:
     )
 
 
+def heating_nose_radius_m(config: MissionConfig) -> float:
+    """Nose radius of the stagnation-point heating (m): the nose cap's, or the scaled one."""
+    ratio = config.heating.nose_radius_per_diameter
+    return config.vehicle.nose_radius_m if ratio is None else ratio * config.vehicle.diameter_m
+
+
 def rib_design_of(config: MissionConfig) -> RibDesign:
     """The rib design (section, taper, material, optional constant-EI override)."""
     v = config.vehicle
@@ -152,7 +158,7 @@ def build(config: MissionConfig) -> Built:
         rigid_inertia_kgm2=np.diag(v.inertia_kgm2),
         rib_node_mass_kg=node_mass,
     )
-    vehicle = Vehicle(geometry=geom, mesh=mesh, mass=model)
+    vehicle = Vehicle(geometry=geom, mesh=mesh, mass=model, load_transfer=v.ribs.load_transfer)
     e = config.entry
     y0 = initial_state(
         planet,
@@ -173,7 +179,7 @@ def build(config: MissionConfig) -> Built:
         stop_altitude_m=s.stop_altitude_m,
         max_time_ns=round(s.max_time_s * 1e9),
         sutton_graves_k=config.heating.sutton_graves_k,
-        nose_radius_m=v.nose_radius_m,
+        nose_radius_m=heating_nose_radius_m(config),
     )
     b = config.boxes
     return Built(

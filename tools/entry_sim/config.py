@@ -111,6 +111,7 @@ class RibsConfig(_Section):
     elements: int = Field(15, ge=1, le=400)
     panels_across: int = Field(2, ge=2, le=16)
     strut_distance_m: float = Field(1.1, gt=0)
+    load_transfer: Literal["outer_node", "split"] = "outer_node"
     bending_stiffness_nm2: float | None = Field(None, gt=0)
     youngs_modulus_pa: float = Field(113.8e9, gt=0)
     density_kg_m3: float = Field(4430.0, gt=0)
@@ -201,9 +202,16 @@ class AeroConfig(_Section):
 
 
 class HeatingConfig(_Section):
-    """Sutton-Graves stagnation-point convective heating, q = k sqrt(rho/Rn) V^3."""
+    """Sutton-Graves stagnation-point convective heating, q = k sqrt(rho/Rn) V^3.
+
+    Rn is `vehicle.nose_radius_m` (the rigid nose cap), unless `nose_radius_per_diameter` is
+    set: then Rn = that ratio x `vehicle.diameter_m`, an effective heating radius that grows with
+    the deployed aeroshell (docs/physics.md, "Heating"; the paper's Table 4 heat fluxes follow
+    it with 0.175 = 2.8 m / 16 m).
+    """
 
     sutton_graves_k: float = Field(1.9027e-4, gt=0)
+    nose_radius_per_diameter: float | None = Field(None, gt=0, le=1.0)
 
 
 class SimulationConfig(_Section):
@@ -448,7 +456,7 @@ DESCRIPTIONS: dict[str, str] = {
     "vehicle.mass_kg": "entry mass, constant over the entry",
     "vehicle.diameter_m": "deployed diameter; reference area pi D^2 / 4",
     "vehicle.rigid_diameter_m": "rigid nose diameter; equal to diameter_m = fully rigid, no ribs",
-    "vehicle.nose_radius_m": "spherical nose cap radius (heating and geometry)",
+    "vehicle.nose_radius_m": "spherical nose cap radius (geometry; heating unless scaled)",
     "vehicle.cone_half_angle_deg": "sphere-cone half angle",
     "vehicle.cg_x_m": "body x of the rigid part's CG (nose tip = 0, aft negative)",
     "vehicle.inertia_kgm2": "principal inertia of the rigid part about its CG",
@@ -461,6 +469,7 @@ DESCRIPTIONS: dict[str, str] = {
     "vehicle.ribs.elements": "elements (load points) along each rib",
     "vehicle.ribs.panels_across": "panels across each flat TPS facet (even)",
     "vehicle.ribs.strut_distance_m": "strut distance from the hinge; need not be a node",
+    "vehicle.ribs.load_transfer": "outer_node = paper Fig. 6; split = half of each row to each node",
     "vehicle.ribs.bending_stiffness_nm2": "constant-EI override of the section",
     "vehicle.ribs.youngs_modulus_pa": "rib material (default Ti-6Al-4V)",
     "vehicle.ribs.density_kg_m3": "rib material (default Ti-6Al-4V)",
@@ -470,6 +479,7 @@ DESCRIPTIONS: dict[str, str] = {
     "vehicle.ribs.section.taper_ratio": "tip/root scale of width and depth, linear along the rib",
     "aero.model": "`newtonian`: Modified Newtonian on the mesh every step; `database`: CD/CL/Cm table",
     "heating.sutton_graves_k": "Sutton-Graves constant, Mars (Sutton & Graves 1971)",
+    "heating.nose_radius_per_diameter": "heating Rn = this x diameter_m (default: vehicle.nose_radius_m)",
     "simulation.dt_s": "fixed RK4 step",
     "simulation.stop_altitude_m": "the run ends at the first step at or below this altitude",
     "simulation.max_time_s": "the run ends at this time at the latest",

@@ -177,7 +177,7 @@ class CouplingLoop:
         if self.vehicle.rib_count and self.aero_database is None:
             before = self._evaluate(y, env, self._panels, self._mass, need_panel_forces=True)
             assert before.panel_force_n is not None
-            loads = rib_node_loads(self.vehicle.mesh, before.panel_force_n)
+            loads = rib_node_loads(self.vehicle.mesh, before.panel_force_n, self.vehicle.load_transfer)
             _check_finite(loads, k, "rib loads")
             positions = rib_node_positions(self.vehicle.mesh, self._vertices)
             deflection = np.asarray(

@@ -12,11 +12,19 @@ meridional plane), positive in the deflection direction. Deflections are small c
 the rib length (the beam model is linear), so the undeformed direction is used throughout;
 the in-plane component along the rib (compression into the hinge) is discarded.
 
+Rule ``"split"`` (an option, not the paper's): each row's sum goes half to each of its two nodes,
+k-1 and k, i.e. the row's resultant acts at the row centre, as linear shape functions put it
+(the hinge's half goes straight into the hinge). The outer-node rule moves every row's load
+outward by half a row, a first-order error in 1/n (8.6 % too much tip deflection at 15
+elements on the human-cargo load); the split rule's error is second order (< 1 % at 15).
+
 The row bookkeeping (which panel goes to which rib node) is precomputed by
 :func:`entry_dynamics.mesh.build_mesh` (``panel_rib``, ``panel_node``, ``skirt_load_index``).
 """
 
 from __future__ import annotations
+
+from typing import Literal, get_args
 
 import numpy as np
 import numpy.typing as npt
@@ -24,23 +32,33 @@ import numpy.typing as npt
 from entry_dynamics.errors import GeometryError
 from entry_dynamics.mesh import SurfaceMesh
 
-__all__ = ["rib_node_loads"]
+__all__ = ["LOAD_TRANSFER_RULES", "LoadTransferRule", "rib_node_loads"]
 
 FloatArray = npt.NDArray[np.float64]
 
+LoadTransferRule = Literal["outer_node", "split"]
+"""``outer_node``: the paper's Fig. 6 rule; ``split``: half of each row to each of its nodes."""
+LOAD_TRANSFER_RULES: tuple[str, ...] = get_args(LoadTransferRule)
 
-def rib_node_loads(mesh: SurfaceMesh, panel_force_n: npt.ArrayLike) -> FloatArray:
+
+def rib_node_loads(
+    mesh: SurfaceMesh, panel_force_n: npt.ArrayLike, rule: LoadTransferRule = "outer_node"
+) -> FloatArray:
     """Loads on the rib nodes, N, shape (n_rib, n_node), normal to the ribs.
 
     Args:
         mesh: the mesh the panel forces belong to (its bookkeeping and undeformed rib normals).
         panel_force_n: (nt, 3) force on every panel, body frame, N (e.g.
             ``AeroLoads.panel_force_n``). Rigid panels are ignored.
+        rule: ``"outer_node"`` (paper Fig. 6, default) or ``"split"`` (module docstring).
 
     Returns:
         (n_rib, n_node) load on each node, N, positive along ``mesh.rib_normal`` (the
-        direction the pressure pushes the rib); column 0 (the hinge) is zero.
+        direction the pressure pushes the rib); column 0 (the hinge) is zero for
+        ``outer_node`` and carries half of the first row for ``split``.
     """
+    if rule not in LOAD_TRANSFER_RULES:
+        raise GeometryError(f"load transfer rule must be one of {LOAD_TRANSFER_RULES}, got {rule!r}")
     f = np.asarray(panel_force_n, dtype=np.float64)
     if f.shape != (mesh.n_triangles, 3):
         raise GeometryError(f"panel_force_n must have shape {(mesh.n_triangles, 3)}, got {f.shape}")
@@ -51,4 +69,9 @@ def rib_node_loads(mesh: SurfaceMesh, panel_force_n: npt.ArrayLike) -> FloatArra
     skirt_f = f[mesh.n_triangles - mesh.n_skirt_triangles :]
     normal_component = np.einsum("ij,ij->i", skirt_f, mesh.skirt_panel_rib_normal)
     loads = np.bincount(mesh.skirt_load_index, weights=normal_component, minlength=n_rib * n_node)
-    return np.asarray(loads, dtype=np.float64).reshape(n_rib, n_node)
+    rows = np.asarray(loads, dtype=np.float64).reshape(n_rib, n_node)
+    if rule == "outer_node":
+        return rows
+    split = 0.5 * rows
+    split[:, :-1] += 0.5 * rows[:, 1:]
+    return split

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from entry_dynamics.geometry import SphereConeGeometry
+from entry_dynamics.load_transfer import LoadTransferRule
 from entry_dynamics.mass import MassModel
 from entry_dynamics.mesh import SurfaceMesh
 from entry_dynamics.planet import Planet
@@ -18,11 +19,14 @@ class Vehicle:
         geometry: the undeformed sphere-cone geometry.
         mesh: its surface mesh (body frame, nose tip at the origin, x forward).
         mass: mass model (rigid part plus masses lumped at the rib nodes).
+        load_transfer: how skirt panel forces reach the rib nodes
+            (`entry_dynamics.load_transfer`; default the paper's outer-node rule).
     """
 
     geometry: SphereConeGeometry
     mesh: SurfaceMesh
     mass: MassModel
+    load_transfer: LoadTransferRule = "outer_node"
 
     @property
     def rib_count(self) -> int:

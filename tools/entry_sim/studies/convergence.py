@@ -66,6 +66,9 @@ PAPER_TABLE2: dict[int, tuple[float, float]] = {
 }
 """Paper Table 2: load points -> (Matlab tip deflection m, % difference from the converged)."""
 
+SPLIT_RULE = "vehicle.ribs.load_transfer=split"
+"""The override of the alternative load transfer (half of each row to each of its nodes)."""
+
 PAPER_CONVERGED_M = 0.0636
 """The paper's converged (1/n-extrapolated) tip deflection (m), section IV.C."""
 
@@ -197,6 +200,9 @@ def load_point_table(
         point = np.zeros_like(nodes_n)
         point[index] = loads
         w_point, _ = fe_beam(nodes_n, ei, strut, point_loads_n=point)
+        split = undeformed_rib_loads([*base, f"vehicle.ribs.elements={n}", SPLIT_RULE], y)
+        assert split.built.ribs is not None
+        split_tip = float(split.built.ribs.respond(split.loads_n).deflection_m[rib, -1])
         per_n.append(
             {
                 "n": float(n),
@@ -204,6 +210,7 @@ def load_point_table(
                 "exact": exact_tip,
                 "fe_point": float(w_point[-1]),
                 "total_load": float(loads.sum()),
+                "split": split_tip,
             }
         )
     inv_n = np.array([1.0 / p["n"] for p in per_n])
@@ -221,6 +228,8 @@ def load_point_table(
             Column("fe_same_point_loads_m", "FE, same point loads [m]", "{:.5f}"),
             Column("exact_integration_m", "exact integration, same loads [m]", "{:.5f}"),
             Column("rib_load_n", "rib load [N]", "{:.0f}"),
+            Column("split_rule_tip_m", "split rule: tip [m]", "{:.5f}"),
+            Column("split_rule_diff_pct", "split rule: vs FE, continuous [%]", "{:.2f}"),
             Column("paper_tip_deflection_m", "paper tip [m]", "{:.5f}"),
             Column("paper_diff_pct", "paper diff [%]", "{:.2f}"),
         ],
@@ -237,6 +246,8 @@ def load_point_table(
                 "fe_same_point_loads_m": p["fe_point"],
                 "exact_integration_m": p["exact"],
                 "rib_load_n": p["total_load"],
+                "split_rule_tip_m": p["split"],
+                "split_rule_diff_pct": percent(p["split"], tip_fe_continuous),
                 "paper_tip_deflection_m": paper[0] if paper else None,
                 "paper_diff_pct": paper[1] if paper else None,
             }
@@ -259,6 +270,7 @@ def load_point_table(
         "n": [p["n"] for p in per_n],
         "sim": tips.tolist(),
         "fe_point": [p["fe_point"] for p in per_n],
+        "split": [p["split"] for p in per_n],
         "fe_continuous": tip_fe_continuous,
         "intercept": intercept,
         "slope": slope,
@@ -299,6 +311,7 @@ def _figure8(data: dict[str, Any], out_dir: Path) -> list[Path]:
     n = np.array(data["n"])
     ax.plot(n, data["sim"], "o-", label="entry-sim (outer-node lumping, trapezoid)")
     ax.plot(n, data["fe_point"], "s--", label="FE beam, same point loads (paper: Abaqus)")
+    ax.plot(n, data["split"], "d-", label="entry-sim, split rule (half of each row to each node)")
     ax.axhline(data["fe_continuous"], color="k", lw=1, label="FE beam, continuous load")
     ax.axhline(data["intercept"], color="g", ls=":", label="1/n intercept")
     ax.set_xlabel("load points (rib elements) n")
@@ -310,6 +323,9 @@ def _figure8(data: dict[str, Any], out_dir: Path) -> list[Path]:
         n, 100 * (np.array(data["sim"]) / data["fe_continuous"] - 1), "o-", label="vs FE, continuous load"
     )
     ax2.plot(n, 100 * (np.array(data["sim"]) / data["intercept"] - 1), "^-", label="vs 1/n intercept")
+    ax2.plot(
+        n, 100 * (np.array(data["split"]) / data["fe_continuous"] - 1), "d-", label="split rule, vs FE"
+    )
     pn = sorted(PAPER_TABLE2)
     ax2.plot(pn, [PAPER_TABLE2[k][1] for k in pn], "kx--", label="paper Table 2")
     ax2.set_xlabel("load points (rib elements) n")
@@ -409,6 +425,16 @@ def run(options: StudyOptions) -> StudyResult:
                 "against our own 1/n intercept",
             )
         )
+    split_err = {int(r["load_points"]): float(r["split_rule_diff_pct"]) for r in rows}
+    if 15 in split_err:
+        checks.append(
+            Check(
+                "error at 15 load points < 5 % (issue 4 acceptance) with the split load transfer "
+                "(vehicle.ribs.load_transfer=split; the paper's outer-node rule is the row above)",
+                abs(split_err[15]) < 5.0,
+                ", ".join(f"n={n}: {split_err[n]:+.2f} %" for n in sorted(split_err)),
+            )
+        )
     if finest_changes:
         checks.append(
             Check(
@@ -427,6 +453,9 @@ def run(options: StudyOptions) -> StudyResult:
         "well below its run maximum (0.168 m), so the absolute values differ; the % differences are the "
         "comparable quantity.",
         f"1/n fit of the simulator: tip = {fig_data['intercept']:.5f} m + {fig_data['slope']:.4f} m / n.",
+        "Split rule (vehicle.ribs.load_transfer=split, not the paper's): each row's force half to each of "
+        "its two nodes, i.e. at the row centre; the lumping error becomes second order in 1/n. The other "
+        "studies keep the paper's outer-node rule, which their published numbers were made with.",
     ]
     figures = _figure8(fig_data, options.out_dir) + _time_step_figure(results, s.dts_s, options.out_dir)
     return StudyResult(

@@ -23,6 +23,11 @@ vanishes). The diameter at which even taper_min cannot pay for the TPS is the li
 Then the `human-cargo` entry is flown with `vehicle.diameter_m` and
 `vehicle.ribs.section.taper_ratio` (section EI, no constant-EI override), and Table 4's
 quantities are compared with the paper.
+
+Heating radius: every case sets `heating.nose_radius_per_diameter` to the mission's nose radius
+over 16 m (2.8 m / 16 m = 0.175), so the stagnation-heating radius grows with the aeroshell
+(docs/physics.md, "Heating"); the heat flux with the radius kept at 2.8 m is tabulated too
+(exact: heating does not feed back into the trajectory).
 """
 
 from __future__ import annotations
@@ -207,6 +212,11 @@ _TRAJ: tuple[tuple[str, str, str, str], ...] = (
 )
 
 
+def heating_radius_per_diameter(base: MissionConfig) -> float:
+    """The study's heating radius rule: the mission's nose radius over the 16 m diameter."""
+    return base.vehicle.nose_radius_m / BASELINE_DIAMETER_M
+
+
 def trajectory_table(results: list[CaseResult], diameters: tuple[float, ...], tapers: list[float]) -> Table:
     """Table 4's trajectory quantities, ours next to the paper's."""
     cols = [Column("diameter_m", "D [m]", "{:g}"), Column("taper_ratio", "taper", "{:.4f}")]
@@ -218,8 +228,8 @@ def trajectory_table(results: list[CaseResult], diameters: tuple[float, ...], ta
             Column(f"{stem}_diff_pct", "diff [%]", "{:+.1f}"),
         ]
     cols += [
-        Column("peak_heat_flux_rn_scaled_w_cm2", "heat flux if Rn grew with D [W/cm^2]", "{:.2f}"),
-        Column("peak_heat_flux_rn_scaled_diff_pct", "diff [%]", "{:+.1f}"),
+        Column("peak_heat_flux_rn_fixed_w_cm2", "heat flux, Rn fixed at the 16 m value [W/cm^2]", "{:.2f}"),
+        Column("peak_heat_flux_rn_fixed_diff_pct", "diff [%]", "{:+.1f}"),
     ]
     t = Table(
         "table4_trajectory", "Table 4: entry trajectory parameters vs diameter (ours | paper | diff)", cols
@@ -233,10 +243,10 @@ def trajectory_table(results: list[CaseResult], diameters: tuple[float, ...], ta
             row[f"paper_{stem}"] = paper.get(pkey)
             row[f"{stem}_diff_pct"] = percent(value, paper.get(pkey))
         # Sutton-Graves q ~ Rn^-1/2 and heating does not feed back into the trajectory, so the
-        # heat flux of the same run with the nose radius scaled by D / 16 m is exactly this:
-        scaled = float(r.summary["peak_heat_flux_w_cm2"]) * math.sqrt(BASELINE_DIAMETER_M / d)
-        row["peak_heat_flux_rn_scaled_w_cm2"] = scaled
-        row["peak_heat_flux_rn_scaled_diff_pct"] = percent(scaled, paper.get("heat"))
+        # heat flux of the same run with the heating radius kept at its 16 m value is exactly:
+        fixed = float(r.summary["peak_heat_flux_w_cm2"]) * math.sqrt(d / BASELINE_DIAMETER_M)
+        row["peak_heat_flux_rn_fixed_w_cm2"] = fixed
+        row["peak_heat_flux_rn_fixed_diff_pct"] = percent(fixed, paper.get("heat"))
         t.rows.append(row)
     return t
 
@@ -277,6 +287,8 @@ def run(options: StudyOptions) -> StudyResult:
 
         raise StudyError(f"no taper balances the TPS at some diameter: {tapers}")
     extra = REDUCED_OVERRIDES if options.reduced else ()
+    rn_per_d = heating_radius_per_diameter(base)
+    extra = (*extra, f"heating.nose_radius_per_diameter={rn_per_d!r}")
     cases = [
         Case(
             f"D {d:g} m",
@@ -332,17 +344,6 @@ def run(options: StudyOptions) -> StudyResult:
             ),
         ),
         Check(
-            "explanation, not a criterion: the paper's heat fluxes follow ours if its nose radius grew "
-            "with D "
-            "(q x sqrt(16 m / D), within 1 %)",
-            all(abs(float(r["peak_heat_flux_rn_scaled_diff_pct"])) <= 1.0 for r in ttable.rows),
-            ", ".join(
-                f"{r['diameter_m']:g} m: {float(r['peak_heat_flux_rn_scaled_w_cm2']):.2f} "
-                f"({float(r['peak_heat_flux_rn_scaled_diff_pct']):+.1f} %)"
-                for r in ttable.rows
-            ),
-        ),
-        Check(
             "a diameter limit exists just above 21 m (paper: 'diameters larger than 21 m were omitted')",
             21.0 <= d_limit <= 23.0,
             f"limit {d_limit:.2f} m (frustum area), {d_limit_faceted:.2f} m (faceted area), taper_min "
@@ -350,11 +351,11 @@ def run(options: StudyOptions) -> StudyResult:
         ),
     ]
     notes = [
-        "Peak heat flux: our nose radius is the rigid nose's 2.8 m at every diameter (the skirt deploys, "
-        "the nose does not change). The paper's heat fluxes fall faster with D than ours, by sqrt(16 m / D) "
-        "to within about 1 %: consistent with a nose radius that grew in proportion to the diameter in the "
-        "paper's heating (Rn/D constant). Heating is an output only, so that column is exact for such a "
-        "nose radius.",
+        f"Peak heat flux: every case runs with heating.nose_radius_per_diameter = {rn_per_d:g} (the "
+        "mission's nose radius over the 16 m baseline diameter), i.e. a stagnation-heating radius that "
+        "grows with the aeroshell, as the paper's heat fluxes do (they fall as sqrt(16 m / D) faster than "
+        "the trajectory alone gives). The fixed-radius column is what the rigid nose cap's radius would "
+        "give; heating is an output only, so that column is exact.",
         "17 m: the paper's taper 0.75 saves "
         f"{float(mtable.rows[1]['rib_saving_at_paper_taper_kg']):.0f} kg of rib mass for "
         f"{float(mtable.rows[1]['added_tps_kg']):.0f} kg of added TPS under this taper definition; the "
@@ -371,6 +372,7 @@ def run(options: StudyOptions) -> StudyResult:
             "diameters_m": list(diameters),
             "tapers": tapers,
             "tps_areal_mass_kg_m2": base.vehicle.skirt_tps_areal_mass_kg_m2,
+            "heating_nose_radius_per_diameter": rn_per_d,
             "rib_count": base.vehicle.ribs.count,
             "baseline_rib_mass_kg": rib_design_of(base).mass_kg(),
             "paper_table4": {f"{k:g}": v for k, v in PAPER_TABLE4.items()},
