@@ -106,6 +106,20 @@ def test_heating_nose_radius_scaled_with_diameter_follows_sutton_graves() -> Non
         assert np.array_equal(scaled.trajectory[column], fixed.trajectory[column])
 
 
+def test_skip_out_ends_the_run_above_the_entry_altitude() -> None:
+    """A too-shallow entry skips out: the run stops once back above the entry interface."""
+    config = missions.get("robotic", [
+        "entry.flight_path_angle_deg=-8", "vehicle.nose_rings=4", "vehicle.cone_rings=2",
+        "simulation.dt_s=0.5",
+    ])
+    result = run_mission(config)
+    assert result.trajectory.stop_reason == "skip_out"
+    altitude = result.trajectory["altitude_m"]
+    assert altitude.min() < 100e3  # it did enter the atmosphere ...
+    assert altitude[-1] > config.entry.altitude_m  # ... and left it again
+    assert np.all(altitude[:-1] <= config.entry.altitude_m)
+
+
 def _cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
         [sys.executable, "-m", "entry_sim.cli", *args], capture_output=True, text=True, timeout=300, cwd=cwd,

@@ -120,6 +120,7 @@ class CouplingLoop:
         self._vertices = vehicle.mesh.vertices_m
         self._panels = panel_geometry(self._vertices, vehicle.mesh.triangles)
         self._mass = self._mass_properties(self._vertices)
+        self._entry_altitude_m = float(self.y[st.R]) - settings.planet.radius_m
 
     # --- one evaluation of the aerodynamics -------------------------------------------------
     def _evaluate(
@@ -205,6 +206,9 @@ class CouplingLoop:
         altitude = float(y[st.R] - self.settings.planet.radius_m)
         if altitude <= self.settings.stop_altitude_m:
             self.done, self.stop_reason = True, "stop_altitude"
+        elif altitude > self._entry_altitude_m:
+            # back above the entry interface: the vehicle skipped out of the atmosphere
+            self.done, self.stop_reason = True, "skip_out"
         elif time_ns >= self.settings.max_time_ns:
             self.done, self.stop_reason = True, "max_time"
         if self.done:
@@ -220,7 +224,8 @@ class CouplingLoop:
         return record
 
     def run(self) -> Trajectory:
-        """Step until the stop altitude or the time limit; returns the whole trajectory."""
+        """Step until the stop altitude, a skip-out (back above the entry altitude) or the time
+        limit; returns the whole trajectory."""
         while self.step() is not None:
             pass
         return self.trajectory()

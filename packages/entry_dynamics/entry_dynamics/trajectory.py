@@ -90,7 +90,8 @@ class Trajectory:
         states: (n_steps, 13) states at the start of each step.
         max_deflection_shape_m: the rib deflections (n_rib, n_node) of the step with the
             largest deflection (zeros for a rigid vehicle).
-        stop_reason: "stop_altitude", "max_time", or "" for an unfinished run.
+        stop_reason: "stop_altitude", "skip_out" (back above the entry altitude),
+            "max_time", or "" for an unfinished run.
     """
 
     table: dict[str, np.ndarray]
