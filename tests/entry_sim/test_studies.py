@@ -135,6 +135,24 @@ def test_sizing_brackets_the_box(studies: dict[str, tuple[StudyResult, Path]]) -
         assert all(met == (d >= sized) for d, met in evals)
 
 
+def test_sizing_fpa_sensitivity_steeper_is_lower_and_harder(
+    studies: dict[str, tuple[StudyResult, Path]],
+) -> None:
+    _result, folder = studies["sizing"]
+    rows = _rows(folder, "sizing_fpa_sensitivity")
+    assert len(rows) == len(sizing.TARGETS) * len(sizing.REDUCED_FPA_SENSITIVITY_DEG)
+    for target in sizing.TARGETS:
+        mine = [r for r in rows if r["mission"] == target.mission]
+        assert [_f(r["flight_path_angle_deg"]) for r in mine] == list(sizing.REDUCED_FPA_SENSITIVITY_DEG)
+        shallow, steep = mine  # -12 then -14 deg: a steeper entry peaks higher and slows lower
+        assert _f(steep["peak_g"]) > _f(shallow["peak_g"])
+        # (the reduced runs stop just below the box, so the steep one may not reach the Mach limit)
+        if steep["altitude_at_mach_limit_m"]:
+            assert _f(steep["altitude_at_mach_limit_m"]) < _f(shallow["altitude_at_mach_limit_m"])
+        else:
+            assert steep["met"] == "false"
+
+
 class _FakeRunner:
     """Stands in for CaseRunner: the box is met from `threshold_m` up (no simulation)."""
 

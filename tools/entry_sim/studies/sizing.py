@@ -16,6 +16,11 @@ The result is a grid point, so it is the same for any `--jobs` as long as "met" 
 in the diameter; the list of diameters evaluated on the way (``sizing_evaluations.csv``) does
 depend on `--jobs`.
 
+The paper does not give its entry flight path angle; the missions use -12.7 deg (the value that
+reproduces Table 4's peak g at 16 m). The paper's two diameters are also flown at entry FPAs of
+-11 to -15 deg (`sizing_fpa_sensitivity`), to show how much of the sizing difference an FPA
+could explain.
+
 A skirt shorter than the 1.1 m strut distance (D < 6.57 m) would be rejected by the config; as
 the ribs are rigid here the strut position has no effect, and it is put at mid-rib there.
 """
@@ -73,6 +78,9 @@ TARGETS: tuple[SizingTarget, ...] = (
 )
 
 GRID_STEP_M = 0.1
+FPA_SENSITIVITY_DEG: tuple[float, ...] = (-11.0, -12.0, -12.7, -14.0, -15.0)
+"""Entry flight path angles flown at the paper's diameters (the paper does not give its FPA)."""
+REDUCED_FPA_SENSITIVITY_DEG: tuple[float, ...] = (-12.0, -14.0)
 REDUCED_GRID_STEP_M = 0.5
 REDUCED_OVERRIDES: tuple[str, ...] = ("simulation.dt_s=0.25", "vehicle.ribs.elements=3")
 COLUMNS: tuple[str, ...] = (
@@ -269,6 +277,40 @@ def tables(
     return result, evals
 
 
+def fpa_sensitivity_table(fpas: tuple[float, ...], runs: list[CaseResult]) -> Table:
+    """The paper's diameter of each target flown at several entry flight path angles."""
+    table = Table(
+        "sizing_fpa_sensitivity",
+        "The paper's diameters vs entry flight path angle (rigid; the paper does not give its FPA)",
+        [
+            Column("mission", "mission"),
+            Column("diameter_m", "D [m]", "{:g}"),
+            Column("flight_path_angle_deg", "entry FPA [deg]", "{:g}"),
+            Column("stop_reason", "run ended"),
+            Column("met", "box met"),
+            Column("altitude_at_mach_limit_m", "altitude at box Mach limit [m]", "{:.0f}"),
+            Column("q_at_mach_limit_pa", "q at box Mach limit [Pa]", "{:.0f}"),
+            Column("peak_g", "peak g", "{:.2f}"),
+        ],
+    )
+    pairs = [(t, fpa) for t in TARGETS for fpa in fpas]
+    for (t, fpa), r in zip(pairs, runs, strict=True):
+        at = _at_limit(r, t.box)
+        table.rows.append(
+            {
+                "mission": t.mission,
+                "diameter_m": t.paper_diameter_m,
+                "flight_path_angle_deg": fpa,
+                "stop_reason": r.summary["final"]["stop_reason"],
+                "met": _met(r, t.box),
+                "altitude_at_mach_limit_m": at["altitude_m"] if at else None,
+                "q_at_mach_limit_pa": at["dynamic_pressure_pa"] if at else None,
+                "peak_g": r.summary["peak_g_load"],
+            }
+        )
+    return table
+
+
 def _draw(ax: Any, ax2: Any, ax3: Any, r: CaseResult, label: str, style: str) -> None:
     ax.plot(r["velocity_mps"], r["altitude_m"] / 1e3, style, lw=1.2, label=label)
     ax2.plot(r["mach"], r["altitude_m"] / 1e3, style, lw=1.2, label=label)
@@ -364,8 +406,23 @@ def run(options: StudyOptions) -> StudyResult:
             for s in searches
         ]
         paper_runs = runner.run(paper_cases, desc="sizing: paper diameters")
+        fpas = REDUCED_FPA_SENSITIVITY_DEG if options.reduced else FPA_SENSITIVITY_DEG
+        fpa_cases = [
+            Case(
+                f"{t.mission} D {t.paper_diameter_m:g} m, FPA {fpa:g} deg",
+                t.mission,
+                (*diameter_overrides(t, t.paper_diameter_m, options.reduced),
+                 f"entry.flight_path_angle_deg={fpa!r}"),
+                mode=options.mode,
+                columns=COLUMNS,
+            )
+            for t in TARGETS
+            for fpa in fpas
+        ]
+        fpa_runs = runner.run(fpa_cases, desc="sizing: FPA sensitivity")
         wall = dict(runner.wall_time_s)
     result, evals = tables(searches, done, step)
+    fpa_table = fpa_sensitivity_table(fpas, fpa_runs)
     checks, notes, figures, cases = [], [], [], []
     for s, row, paper_run in zip(searches, result.rows, paper_runs, strict=True):
         t = s.target
@@ -399,10 +456,22 @@ def run(options: StudyOptions) -> StudyResult:
         figures.append(figure(s, runs, options.out_dir))
         cases += [done[(t.mission, i)] for i in sorted(i for (m, i) in done if m == t.mission)]
         cases.append(paper_run)
+        rows = [r for r in fpa_table.rows if r["mission"] == t.mission]
+        meeting = [r for r in rows if r["met"]]
+        notes.append(
+            f"{t.mission} at {t.paper_diameter_m:g} m over entry FPA "
+            + ", ".join(f"{float(r['flight_path_angle_deg']):g}" for r in rows)
+            + " deg: the box is met at "
+            + (", ".join(f"{float(r['flight_path_angle_deg']):g} deg (peak g {float(r['peak_g']):.1f})"
+                         for r in meeting) if meeting else "none of them")
+            + f"; the missions fly {missions.get(t.mission).entry.flight_path_angle_deg:g} deg, which "
+            "reproduces Table 4's peak g (7.5) of the 16 m flexible human-cargo vehicle."
+        )
+    cases += fpa_runs
     return StudyResult(
         name="sizing",
         title="Sizing: smallest rigid diameter for the parachute / SRP box (Fig. 5)",
-        tables=[result, evals],
+        tables=[result, evals, fpa_table],
         checks=checks,
         notes=notes,
         parameters={
@@ -416,6 +485,7 @@ def run(options: StudyOptions) -> StudyResult:
                 for t in TARGETS
             ],
             "grid_step_m": step,
+            "fpa_sensitivity_deg": list(fpas),
             "reduced_overrides": list(REDUCED_OVERRIDES) if options.reduced else [],
             "evaluated": {
                 t.mission: [s.grid_m[i] for i in sorted(i for (m, i) in done if m == t.mission)]
@@ -428,4 +498,13 @@ def run(options: StudyOptions) -> StudyResult:
     )
 
 
-__all__ = ["TARGETS", "SizingTarget", "grid_of", "interior_points", "run", "search"]
+__all__ = [
+    "FPA_SENSITIVITY_DEG",
+    "TARGETS",
+    "SizingTarget",
+    "fpa_sensitivity_table",
+    "grid_of",
+    "interior_points",
+    "run",
+    "search",
+]
