@@ -353,14 +353,7 @@ class RibInfluence:
         """True when EI (hence deflection and slope) was given separately for each rib."""
         return self.deflection_m_per_n.ndim == 3
 
-    def solve(self, loads_n: ArrayLike) -> RibSolution:
-        """Solution for nodal loads (N), ``(n_node,)`` (one rib) or ``(n_rib, n_node)``.
-
-        Per-rib influences (``per_rib``) need 2-D loads with one row per rib.
-
-        Raises:
-            RibStructureError: on a bad shape or a non-finite load.
-        """
+    def _checked_loads(self, loads_n: ArrayLike) -> FloatArray:
         loads = _as_float_array(loads_n, "loads_n")
         n_node = self.x_m.shape[0]
         if self.per_rib:
@@ -371,6 +364,31 @@ class RibInfluence:
                     f"got {loads.shape}"
                 )
         _validate_loads(loads, n_node, ndim=2 if loads.ndim == 2 else 1)
+        return loads
+
+    def deflection(self, loads_n: ArrayLike) -> FloatArray:
+        """Deflections (m) alone for nodal loads (N): ``solve(loads_n).deflection_m``.
+
+        The same product as :meth:`solve` (so the same values) without computing the slope,
+        moment and reactions; what the direct transport's per-step rib solve needs.
+
+        Raises:
+            RibStructureError: on a bad shape or a non-finite load.
+        """
+        loads = self._checked_loads(loads_n)
+        if self.per_rib:
+            return np.matmul(loads[:, None, :], self.deflection_m_per_n)[:, 0, :]
+        return np.asarray(loads @ self.deflection_m_per_n)
+
+    def solve(self, loads_n: ArrayLike) -> RibSolution:
+        """Solution for nodal loads (N), ``(n_node,)`` (one rib) or ``(n_rib, n_node)``.
+
+        Per-rib influences (``per_rib``) need 2-D loads with one row per rib.
+
+        Raises:
+            RibStructureError: on a bad shape or a non-finite load.
+        """
+        loads = self._checked_loads(loads_n)
         if self.per_rib:
             deflection = np.matmul(loads[:, None, :], self.deflection_m_per_n)[:, 0, :]
             slope = np.matmul(loads[:, None, :], self.slope_rad_per_n)[:, 0, :]
@@ -406,6 +424,20 @@ def _influence_for(x_m: ArrayLike, ei_nm2: ArrayLike, strut_m: float, method: st
     if x.ndim != 1:
         _validate_nodes(x)  # raises with the shape in the message
     return _cached_influence(x.tobytes(), ei.tobytes(), ei.shape, a, method)
+
+
+def influence_for(
+    x_m: ArrayLike, ei_nm2: ArrayLike, strut_m: float, method: IntegrationMethod = "trapezoid"
+) -> RibInfluence:
+    """The cached :class:`RibInfluence` that :func:`solve_ribs` uses for these arguments.
+
+    Arguments as :func:`solve_ribs`. Holding it saves the cache look-up (``x_m`` and
+    ``ei_nm2`` are keyed by value) on every call.
+
+    Raises:
+        RibStructureError: naming the bad argument and value.
+    """
+    return _influence_for(x_m, ei_nm2, strut_m, method)
 
 
 def solve_ribs(

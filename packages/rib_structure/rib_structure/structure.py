@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
 
-from rib_structure.beam import RibSolution, solve_ribs
+from rib_structure.beam import RibInfluence, RibSolution, influence_for, solve_ribs
 from rib_structure.design import RibDesign
 from rib_structure.errors import RibStructureError
 
@@ -65,5 +66,21 @@ class RibStructure:
         return solve_ribs(self.x_m, loads, self.ei_nm2, self.design.strut_m)
 
     def deflections(self, loads_n: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Deflections only (m), shape (rib_count, n_node)."""
-        return self.respond(loads_n).deflection_m
+        """Deflections only (m), shape (rib_count, n_node): ``respond(loads_n).deflection_m``.
+
+        The same influence matrix and product as :meth:`respond` (so the same values), without
+        the slope, moment and reactions (the direct transport calls this every step).
+        """
+        loads = np.asarray(loads_n, dtype=float)
+        if loads.shape != (self.rib_count, self.x_m.size):
+            raise RibStructureError(
+                f"loads_n must have shape {(self.rib_count, self.x_m.size)}, got {loads.shape}"
+            )
+        if not self.flexible:
+            return np.zeros_like(loads)
+        return self._influence.deflection(loads)
+
+    @functools.cached_property
+    def _influence(self) -> RibInfluence:
+        """The cached influence matrices :func:`solve_ribs` uses for this structure."""
+        return influence_for(self.x_m, self.ei_nm2, self.design.strut_m)
