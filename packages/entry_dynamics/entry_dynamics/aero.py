@@ -24,7 +24,9 @@ from entry_dynamics.errors import EntryDynamicsError, NumericalError
 __all__ = [
     "AeroCoefficients",
     "AeroLoads",
+    "NewtonianPanels",
     "PanelGeometry",
+    "aero_coefficient_values",
     "aero_coefficients",
     "cp_max_rayleigh",
     "newtonian_loads",
@@ -263,6 +265,159 @@ def newtonian_loads(
     return AeroLoads(force_body_n=force, moment_body_nm=moment, panel_force_n=panel_force)
 
 
+_ROT5 = np.array([0, 1, 2, 0, 1])
+"""Row order x, y, z, x, y: rows 1:4 and 2:5 of such an array are (y, z, x) and (z, x, y)."""
+
+
+class NewtonianPanels:
+    """Per-panel products of a mesh packed for the Modified Newtonian sum, skirt updated in place.
+
+    The coupling loop's form of :class:`PanelGeometry` + :func:`newtonian_loads`: one
+    evaluation is two small matrix-vector products (n . v_hat over the panels, then the six
+    sums of A n and c x A n weighted by (n . v_hat)^2) and two element-wise passes, in
+    preallocated work arrays, and it returns plain floats. The panels from ``first`` on (the deployable skirt, the last block of the
+    mesh) are recomputed in place from new vertex positions by :meth:`update_tail` with the
+    same floating-point operations as :func:`panel_geometry`.
+
+    Attributes:
+        normals: (3, nt) unit outward normals, one column per panel (zero for degenerate
+            panels).
+        load_matrix: (6, nt) rows A n (m^2) and c x (A n) (m^3, moment arm about the body
+            origin) of every panel.
+        first: index of the first panel :meth:`update_tail` recomputes.
+    """
+
+    def __init__(
+        self,
+        panels: PanelGeometry,
+        triangles: IntArray | None = None,
+        first: int | None = None,
+        vertex_offset: int = 0,
+    ) -> None:
+        """Pack `panels`; `triangles` (nt, 3), `first` and `vertex_offset` enable the tail update.
+
+        Args:
+            panels: geometry of every panel (e.g. :func:`panel_geometry` of the mesh).
+            triangles: vertex indices of the panels (needed for :meth:`update_tail`).
+            first: first panel of the tail (default: no tail).
+            vertex_offset: index of the first vertex of the block :meth:`update_tail` is given;
+                the tail triangles may only use vertices from there on.
+        """
+        nt = panels.n_panels
+        self.normals: FloatArray = np.ascontiguousarray(panels.normals.T)
+        self.load_matrix: FloatArray = np.empty((6, nt))
+        self.load_matrix[:3] = panels.area_normals_m2.T
+        self.load_matrix[3:] = panels.area_moments_m3.T
+        self.first = nt if first is None else int(first)
+        self._work = np.empty(nt)
+        self._v_hat = np.empty(3)
+        self._sums = np.empty(6)
+        n_tail = nt - self.first
+        if n_tail and triangles is None:
+            raise EntryDynamicsError("NewtonianPanels: a tail update needs the triangles")
+        local = np.zeros((n_tail, 3), dtype=np.int64)
+        if n_tail:
+            local = np.asarray(triangles, dtype=np.int64)[self.first :] - int(vertex_offset)
+            if local.min() < 0:
+                raise EntryDynamicsError("NewtonianPanels: tail triangles use vertices before the offset")
+        # flat index into a (nv_tail, 3) vertex block of component i of corner j of panel k
+        self._gather = np.ascontiguousarray(3 * local.T[None, :, :] + np.arange(3)[:, None, None])
+        self._cross5 = np.empty((5, n_tail))
+
+    @property
+    def n_panels(self) -> int:
+        """Panel count nt."""
+        return int(self._work.shape[0])
+
+    def update_tail(self, vertices_m: FloatArray) -> None:
+        """Recompute the panels from `first` on from the (nv_tail, 3) vertex block, m.
+
+        The same operations as :func:`panel_geometry` (so the same values), written into
+        ``normals`` and ``load_matrix`` in place.
+        """
+        first = self.first
+        if first == self.n_panels:
+            return
+        corners = np.take(np.ascontiguousarray(vertices_m, dtype=np.float64), self._gather)
+        # (xyz, corner, panel); rows in _ROT5 order make each cross product three operations
+        edges = (corners[:, 1:] - corners[:, :1])[_ROT5]  # (5, 2, n): e1 = p1 - p0, e2 = p2 - p0
+        e1, e2 = edges[:, 0], edges[:, 1]
+        x5 = self._cross5
+        cross = x5[:3]  # e1 x e2 = 2 A n
+        np.multiply(e1[1:4], e2[2:5], out=cross)
+        cross -= e1[2:5] * e2[1:4]
+        x5[3:] = x5[:2]
+        norm = np.sqrt((cross * cross).sum(axis=0))
+        np.divide(cross, np.where(norm > 0.0, norm, 1.0), out=self.normals[:, first:])
+        np.multiply(cross, 0.5, out=self.load_matrix[:3, first:])
+        c5 = corners.sum(axis=1)[_ROT5]  # (p0 + p1) + p2
+        c5 /= 3.0
+        # c x (A n) = (c x 2 A n) / 2 (exact: the factor is a power of two)
+        moments = c5[1:4] * x5[2:5]
+        moments -= c5[2:5] * x5[1:4]
+        np.multiply(moments, 0.5, out=self.load_matrix[3:, first:])
+
+    def _unit_velocity(self, vx: float, vy: float, vz: float, q_pa: float) -> float:
+        speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+        if not math.isfinite(speed) or not math.isfinite(q_pa):
+            raise NumericalError("newtonian_loads: velocity or dynamic pressure is not finite")
+        if speed > 0.0:
+            v_hat = self._v_hat
+            v_hat[0] = vx / speed
+            v_hat[1] = vy / speed
+            v_hat[2] = vz / speed
+        return speed
+
+    def force_moment(
+        self,
+        vx: float,
+        vy: float,
+        vz: float,
+        dynamic_pressure_pa: float,
+        cp_max: float,
+        cg_body_m: tuple[float, float, float],
+    ) -> tuple[float, float, float, float, float, float]:
+        """(Fx, Fy, Fz) N and (Mx, My, Mz) N m about the CG: :func:`newtonian_loads` on floats.
+
+        Args:
+            vx, vy, vz: velocity relative to the air, body frame, m/s (only its direction
+                matters).
+            dynamic_pressure_pa: q, Pa.
+            cp_max: stagnation pressure coefficient.
+            cg_body_m: (x, y, z) moment reference point, body frame, m.
+        """
+        if self._unit_velocity(vx, vy, vz, dynamic_pressure_pa) == 0.0:
+            return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        s = self._work
+        np.dot(self._v_hat, self.normals, out=s)
+        np.maximum(s, 0.0, out=s)
+        np.multiply(s, s, out=s)  # (n . v_hat)^2 on windward panels, else 0
+        fx, fy, fz, ox, oy, oz = np.dot(self.load_matrix, s, out=self._sums).tolist()
+        k = -cp_max * dynamic_pressure_pa  # panel force = k (n . v_hat)^2 A n
+        fx, fy, fz = fx * k, fy * k, fz * k
+        cx, cy, cz = cg_body_m
+        # M_cg = sum c x F - cg x F_total
+        return (
+            fx, fy, fz,
+            ox * k - (cy * fz - cz * fy),
+            oy * k - (cz * fx - cx * fz),
+            oz * k - (cx * fy - cy * fx),
+        )
+
+    def tail_panel_forces(
+        self, vx: float, vy: float, vz: float, dynamic_pressure_pa: float, cp_max: float
+    ) -> FloatArray:
+        """(nt - first, 3) forces, N, on the tail panels (the skirt), as in ``panel_force_n``."""
+        first = self.first
+        if self._unit_velocity(vx, vy, vz, dynamic_pressure_pa) == 0.0:
+            return np.zeros((self.n_panels - first, 3))
+        w = self._v_hat @ self.normals[:, first:]
+        np.maximum(w, 0.0, out=w)
+        w *= w
+        w *= -cp_max * dynamic_pressure_pa
+        return (self.load_matrix[:3, first:] * w).T
+
+
 @dataclass(frozen=True)
 class AeroCoefficients:
     """Aerodynamic coefficients and flow angles (body-axis and wind-axis).
@@ -314,38 +469,62 @@ def aero_coefficients(
         reference_area_m2: S, m^2 (the nominal area pi D^2/4).
         reference_length_m: L, m (the diameter).
     """
-    f = np.asarray(force_body_n, dtype=np.float64)
-    mom = np.asarray(moment_body_nm, dtype=np.float64)
-    v = np.asarray(velocity_body_mps, dtype=np.float64)
-    speed = float(np.linalg.norm(v))
-    if speed <= 0.0 or not math.isfinite(speed):
+    fx, fy, fz = np.asarray(force_body_n, dtype=np.float64).reshape(3).tolist()
+    mx, my, mz = np.asarray(moment_body_nm, dtype=np.float64).reshape(3).tolist()
+    vx, vy, vz = np.asarray(velocity_body_mps, dtype=np.float64).reshape(3).tolist()
+    return AeroCoefficients(
+        *aero_coefficient_values(
+            (fx, fy, fz), (mx, my, mz), (vx, vy, vz), float(dynamic_pressure_pa),
+            reference_area_m2, reference_length_m,
+        )
+    )
+
+
+def aero_coefficient_values(
+    force_body_n: tuple[float, float, float],
+    moment_body_nm: tuple[float, float, float],
+    velocity_body_mps: tuple[float, float, float],
+    dynamic_pressure_pa: float,
+    reference_area_m2: float,
+    reference_length_m: float,
+) -> tuple[float, float, float, float, float, float, float, float, float, float, float, float, float]:
+    """The fields of :func:`aero_coefficients`, in :class:`AeroCoefficients` order, from floats.
+
+    Arguments as :func:`aero_coefficients` (force N, moment N m, velocity m/s as 3-tuples; q Pa;
+    S m^2; L m). Returns (ca, cy, cn, cl_roll, cm_pitch, cn_yaw, cd, cl_lift, drag_n, lift_n,
+    alpha_deg, beta_deg, total_alpha_deg). The coupling loop's step record uses it directly.
+    """
+    fx, fy, fz = force_body_n
+    mx, my, mz = moment_body_nm
+    vx, vy, vz = velocity_body_mps
+    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+    if not (speed > 0.0 and math.isfinite(speed)):
         raise EntryDynamicsError("aero_coefficients needs a finite, non-zero velocity")
     if not dynamic_pressure_pa > 0.0:
         raise EntryDynamicsError(f"dynamic_pressure_pa must be > 0, got {dynamic_pressure_pa}")
     qs = dynamic_pressure_pa * reference_area_m2
     qsl = qs * reference_length_m
-    v_hat = v / speed
-    drag = -float(f @ v_hat)
-    # lift direction: -z_body made perpendicular to v_hat
-    up = np.array([0.0, 0.0, -1.0])
-    lift_dir = up - float(up @ v_hat) * v_hat
-    lift_norm = float(np.linalg.norm(lift_dir))
-    lift = float(f @ lift_dir) / lift_norm if lift_norm > 1e-12 else 0.0
-    alpha = math.atan2(float(v[2]), float(v[0]))
-    beta = math.asin(max(-1.0, min(1.0, float(v_hat[1]))))
-    total_alpha = math.acos(max(-1.0, min(1.0, float(v_hat[0]))))
-    return AeroCoefficients(
-        ca=-float(f[0]) / qs,
-        cy=float(f[1]) / qs,
-        cn=-float(f[2]) / qs,
-        cl_roll=float(mom[0]) / qsl,
-        cm_pitch=float(mom[1]) / qsl,
-        cn_yaw=float(mom[2]) / qsl,
-        cd=drag / qs,
-        cl_lift=lift / qs,
-        drag_n=drag,
-        lift_n=lift,
-        alpha_deg=math.degrees(alpha),
-        beta_deg=math.degrees(beta),
-        total_alpha_deg=math.degrees(total_alpha),
+    hx, hy, hz = vx / speed, vy / speed, vz / speed
+    drag = -(fx * hx + fy * hy + fz * hz)
+    # lift direction: up = -z_body made perpendicular to v_hat, up - (up . v_hat) v_hat
+    lx, ly, lz = hz * hx, hz * hy, hz * hz - 1.0
+    lift_norm = math.sqrt(lx * lx + ly * ly + lz * lz)
+    lift = (fx * lx + fy * ly + fz * lz) / lift_norm if lift_norm > 1e-12 else 0.0
+    alpha = math.atan2(vz, vx)
+    beta = math.asin(max(-1.0, min(1.0, hy)))
+    total_alpha = math.acos(max(-1.0, min(1.0, hx)))
+    return (
+        -fx / qs,
+        fy / qs,
+        -fz / qs,
+        mx / qsl,
+        my / qsl,
+        mz / qsl,
+        drag / qs,
+        lift / qs,
+        drag,
+        lift,
+        math.degrees(alpha),
+        math.degrees(beta),
+        math.degrees(total_alpha),
     )

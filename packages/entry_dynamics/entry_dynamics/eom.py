@@ -28,18 +28,22 @@ Rotation (paper eqs. 3 and 11): ``w_ib' = I^-1 (M - w_ib x (I w_ib))`` in body a
 inertia is taken as constant over a derivative evaluation (the coupling loop updates it between
 steps; the I' w term of a varying inertia is not modelled).
 
-Performance: ``derivatives`` is called four times per RK4 step, so it works on Python floats
-(one ``tolist`` in, one array out) instead of many tiny numpy operations.
+Performance: the derivative is evaluated four times per RK4 step, so it works on Python floats
+(one ``tolist`` in, one array out) instead of many tiny numpy operations; the coupling loop
+calls ``derivatives_of_floats`` with the DCM it already has and the inertia terms
+(``inertia_terms``: the adjugate and 1/det) computed once per mass update.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .planet import Planet, gravity_ned_components
+from .quaternion import dcm_components
 
 FloatArray = NDArray[np.float64]
 
@@ -73,6 +77,42 @@ def _translational(
     return -w, u * inv_r, v * inv_r / c, du, dv, dw
 
 
+InertiaTerms = tuple[float, ...]
+"""The 19 floats of :func:`inertia_terms`: i00..i22, the adjugate a00..a22, and 1 / det."""
+
+
+def inertia_terms(inertia_kgm2: ArrayLike) -> InertiaTerms:
+    """The inertia tensor (kg m^2) prepared for :func:`derivatives_of_floats`.
+
+    Returns the nine entries row by row, the nine entries of the adjugate (cofactor transpose,
+    kg^2 m^4) row by row, and 1 / det (1/(kg^3 m^6)), so that ``I^-1 b = adj b / det``. The
+    coupling loop computes them once per mass update instead of once per derivative.
+
+    Raises:
+        ValueError: unless det > 0 (inertia_kgm2 must be symmetric positive definite).
+    """
+    (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = np.asarray(
+        inertia_kgm2, dtype=np.float64
+    ).tolist()
+    a00 = i11 * i22 - i12 * i21
+    a01 = i02 * i21 - i01 * i22
+    a02 = i01 * i12 - i02 * i11
+    a10 = i12 * i20 - i10 * i22
+    a11 = i00 * i22 - i02 * i20
+    a12 = i02 * i10 - i00 * i12
+    a20 = i10 * i21 - i11 * i20
+    a21 = i01 * i20 - i00 * i21
+    a22 = i00 * i11 - i01 * i10
+    det = i00 * a00 + i01 * a10 + i02 * a20
+    if not det > 0.0:
+        raise ValueError(f"inertia_kgm2 must be positive definite (det = {det})")
+    return (
+        i00, i01, i02, i10, i11, i12, i20, i21, i22,
+        a00, a01, a02, a10, a11, a12, a20, a21, a22,
+        1.0 / det,
+    )
+
+
 def derivatives(
     y: ArrayLike,
     aero_force_body_n: ArrayLike,
@@ -95,26 +135,51 @@ def derivatives(
     Returns:
         (13,) dy/dt in SI units (m/s, rad/s, m/s^2, 1/s, rad/s^2).
     """
-    (r, lat, _lon, u, v, w, e0, e1, e2, e3, p, q, rr) = np.asarray(y, dtype=np.float64).tolist()
-    fx, fy, fz = np.asarray(aero_force_body_n, dtype=np.float64).tolist()
-    mx, my, mz = np.asarray(aero_moment_body_nm, dtype=np.float64).tolist()
-    (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = np.asarray(
-        inertia_kgm2, dtype=np.float64
-    ).tolist()
+    state = np.asarray(y, dtype=np.float64).tolist()
+    force = np.asarray(aero_force_body_n, dtype=np.float64).tolist()
+    moment = np.asarray(aero_moment_body_nm, dtype=np.float64).tolist()
     if not mass_kg > 0.0:
         raise ValueError(f"mass_kg must be positive, got {mass_kg}")
+    inertia = inertia_terms(inertia_kgm2)
+    dcm = dcm_components(state[6], state[7], state[8], state[9])
+    return derivatives_of_floats(state, dcm, force, moment, mass_kg, inertia, planet)
 
+
+def derivatives_of_floats(
+    state: Sequence[float],
+    dcm: Sequence[float],
+    force_body_n: Sequence[float],
+    moment_body_nm: Sequence[float],
+    mass_kg: float,
+    inertia: InertiaTerms,
+    planet: Planet,
+) -> FloatArray:
+    """:func:`derivatives` on plain floats (the coupling loop's hot path; same operations).
+
+    Args:
+        state: the 13 state values (``y.tolist()``).
+        dcm: the 9 entries of C_n2b of the state's quaternion (``quaternion.dcm_components``).
+        force_body_n: (fx, fy, fz) aerodynamic force, body axes, N.
+        moment_body_nm: (mx, my, mz) aerodynamic moment about the CG, body axes, N m.
+        mass_kg: vehicle mass, kg (> 0).
+        inertia: :func:`inertia_terms` of the inertia about the CG, body axes.
+        planet: planet constants.
+
+    Returns:
+        (13,) dy/dt, as :func:`derivatives`.
+    """
+    (r, lat, _lon, u, v, w, e0, e1, e2, e3, p, q, rr) = state
+    fx, fy, fz = force_body_n
+    mx, my, mz = moment_body_nm
+    (
+        i00, i01, i02, i10, i11, i12, i20, i21, i22,
+        a00, a01, a02, a10, a11, a12, a20, a21, a22,
+        inv_det,
+    ) = inertia
+    if not mass_kg > 0.0:
+        raise ValueError(f"mass_kg must be positive, got {mass_kg}")
     # C_n2b (v_body = C v_ned), quaternion of the body relative to NED.
-    e00, e11, e22, e33 = e0 * e0, e1 * e1, e2 * e2, e3 * e3
-    c00 = e00 + e11 - e22 - e33
-    c01 = 2.0 * (e1 * e2 + e0 * e3)
-    c02 = 2.0 * (e1 * e3 - e0 * e2)
-    c10 = 2.0 * (e1 * e2 - e0 * e3)
-    c11 = e00 - e11 + e22 - e33
-    c12 = 2.0 * (e2 * e3 + e0 * e1)
-    c20 = 2.0 * (e1 * e3 + e0 * e2)
-    c21 = 2.0 * (e2 * e3 - e0 * e1)
-    c22 = e00 - e11 - e22 + e33
+    c00, c01, c02, c10, c11, c12, c20, c21, c22 = dcm
 
     # Translation: aero acceleration a = C^T F / m in NED.
     inv_m = 1.0 / mass_kg
@@ -139,27 +204,13 @@ def derivatives(
     de2 = 0.5 * (e3 * wx + e0 * wy - e1 * wz)
     de3 = 0.5 * (-e2 * wx + e1 * wy + e0 * wz)
 
-    # Rotation: I w' = M - w x (I w).
+    # Rotation: I w' = M - w x (I w), solved by the adjugate (cofactor) inverse.
     hx = i00 * p + i01 * q + i02 * rr
     hy = i10 * p + i11 * q + i12 * rr
     hz = i20 * p + i21 * q + i22 * rr
     bx = mx - (q * hz - rr * hy)
     by = my - (rr * hx - p * hz)
     bz = mz - (p * hy - q * hx)
-    # Solve the 3x3 system by the adjugate (cofactor) inverse.
-    a00 = i11 * i22 - i12 * i21
-    a01 = i02 * i21 - i01 * i22
-    a02 = i01 * i12 - i02 * i11
-    a10 = i12 * i20 - i10 * i22
-    a11 = i00 * i22 - i02 * i20
-    a12 = i02 * i10 - i00 * i12
-    a20 = i10 * i21 - i11 * i20
-    a21 = i01 * i20 - i00 * i21
-    a22 = i00 * i11 - i01 * i10
-    det = i00 * a00 + i01 * a10 + i02 * a20
-    if not det > 0.0:
-        raise ValueError(f"inertia_kgm2 must be positive definite (det = {det})")
-    inv_det = 1.0 / det
     dp = (a00 * bx + a01 * by + a02 * bz) * inv_det
     dq = (a10 * bx + a11 * by + a12 * bz) * inv_det
     dr_rate = (a20 * bx + a21 * by + a22 * bz) * inv_det

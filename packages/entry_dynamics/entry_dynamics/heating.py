@@ -22,6 +22,7 @@ radiative heating is small for the paper's 6 km/s entries.
 
 from __future__ import annotations
 
+import math
 from typing import overload
 
 import numpy as np
@@ -76,6 +77,17 @@ def sutton_graves_heat_flux_w_m2(
     Raises:
         ValueError: for a negative density or a non-positive nose radius.
     """
+    if (
+        isinstance(density_kg_m3, float)
+        and isinstance(velocity_mps, float)
+        and isinstance(nose_radius_m, float)
+    ):
+        # scalar fast path (the coupling loop's step record): the same operations on floats
+        if density_kg_m3 < 0.0:
+            raise ValueError("density_kg_m3 must be >= 0")
+        if not nose_radius_m > 0.0:
+            raise ValueError("nose_radius_m must be > 0")
+        return float(k * math.sqrt(density_kg_m3 / nose_radius_m) * abs(velocity_mps) ** 3)
     rho = np.asarray(density_kg_m3, dtype=np.float64)
     v = np.abs(np.asarray(velocity_mps, dtype=np.float64))
     rn = np.asarray(nose_radius_m, dtype=np.float64)

@@ -49,7 +49,9 @@ def rib_node_loads(
     Args:
         mesh: the mesh the panel forces belong to (its bookkeeping and undeformed rib normals).
         panel_force_n: (nt, 3) force on every panel, body frame, N (e.g.
-            ``AeroLoads.panel_force_n``). Rigid panels are ignored.
+            ``AeroLoads.panel_force_n``; rigid panels are ignored), or (ns, 3) the forces on
+            the skirt panels alone, in mesh order (e.g. ``NewtonianPanels.tail_panel_forces``,
+            what the coupling loop passes).
         rule: ``"outer_node"`` (paper Fig. 6, default) or ``"split"`` (module docstring).
 
     Returns:
@@ -60,13 +62,17 @@ def rib_node_loads(
     if rule not in LOAD_TRANSFER_RULES:
         raise GeometryError(f"load transfer rule must be one of {LOAD_TRANSFER_RULES}, got {rule!r}")
     f = np.asarray(panel_force_n, dtype=np.float64)
-    if f.shape != (mesh.n_triangles, 3):
-        raise GeometryError(f"panel_force_n must have shape {(mesh.n_triangles, 3)}, got {f.shape}")
+    n_skirt = mesh.n_skirt_triangles
+    if f.shape not in ((mesh.n_triangles, 3), (n_skirt, 3)):
+        raise GeometryError(
+            f"panel_force_n must have shape {(mesh.n_triangles, 3)} (every panel) or "
+            f"{(n_skirt, 3)} (the skirt panels), got {f.shape}"
+        )
     n_rib, n_node = mesh.n_rib, mesh.n_node
     if n_rib == 0:
         return np.zeros((0, 0))
     # the skirt triangles are the last block of the mesh (build_mesh guarantees it)
-    skirt_f = f[mesh.n_triangles - mesh.n_skirt_triangles :]
+    skirt_f = f[f.shape[0] - n_skirt :]
     normal_component = np.einsum("ij,ij->i", skirt_f, mesh.skirt_panel_rib_normal)
     loads = np.bincount(mesh.skirt_load_index, weights=normal_component, minlength=n_rib * n_node)
     rows = np.asarray(loads, dtype=np.float64).reshape(n_rib, n_node)

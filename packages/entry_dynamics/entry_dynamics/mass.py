@@ -39,6 +39,7 @@ class MassModel:
     rigid_cg_body_m: FloatArray
     rigid_inertia_kgm2: FloatArray
     rib_node_mass_kg: FloatArray = field(default_factory=lambda: np.zeros((0, 0)))
+    _node_mass_sum_kg: float = field(init=False, repr=False, default=0.0)
 
     def __post_init__(self) -> None:
         cg = np.array(self.rigid_cg_body_m, dtype=np.float64)
@@ -73,11 +74,12 @@ class MassModel:
         object.__setattr__(self, "rigid_cg_body_m", cg)
         object.__setattr__(self, "rigid_inertia_kgm2", inertia)
         object.__setattr__(self, "rib_node_mass_kg", node_mass)
+        object.__setattr__(self, "_node_mass_sum_kg", float(node_mass.sum()))
 
     @property
     def rigid_mass_kg(self) -> float:
         """Mass of the rigid part, kg."""
-        return self.total_mass_kg - float(self.rib_node_mass_kg.sum())
+        return self.total_mass_kg - self._node_mass_sum_kg
 
 
 @dataclass(frozen=True, eq=False)
@@ -93,12 +95,6 @@ class MassProperties:
     mass_kg: float
     cg_body_m: FloatArray
     inertia_kgm2: FloatArray
-
-
-def _point_inertia(mass_kg: FloatArray, offset_m: FloatArray) -> FloatArray:
-    """Sum over point masses of m [(d.d) E - d d^T], kg m^2; mass (n,), offset (n, 3)."""
-    outer = (offset_m * mass_kg[:, None]).T @ offset_m  # sum m d d^T
-    return np.trace(outer) * np.eye(3) - outer
 
 
 def mass_properties(model: MassModel, rib_node_positions_m: npt.ArrayLike) -> MassProperties:
@@ -121,13 +117,27 @@ def mass_properties(model: MassModel, rib_node_positions_m: npt.ArrayLike) -> Ma
         )
     m = node_mass.reshape(-1)
     p = pos.reshape(-1, 3)
-    m_rigid = model.rigid_mass_kg
+    m_rigid = model.total_mass_kg - model._node_mass_sum_kg
     m_total = model.total_mass_kg
-    cg = (m_rigid * model.rigid_cg_body_m + m @ p) / m_total
-    d_rigid = (model.rigid_cg_body_m - cg)[None, :]
-    inertia = (
-        model.rigid_inertia_kgm2
-        + _point_inertia(np.array([m_rigid]), d_rigid)
-        + _point_inertia(m, p - cg[None, :])
+    rigid_cg = model.rigid_cg_body_m
+    cg = (m_rigid * rigid_cg + m @ p) / m_total
+    # parallel axis theorem: rigid inertia + the rigid part as a point mass at its CG + the
+    # node masses, each point contributing m [(d.d) E - d d^T] (3 x 3 arithmetic on floats)
+    d = p - cg[None, :]
+    (n00, n01, n02), (n10, n11, n12), (n20, n21, n22) = ((d * m[:, None]).T @ d).tolist()
+    tn = n00 + n11 + n22
+    dx, dy, dz = (rigid_cg - cg).tolist()
+    mdx, mdy, mdz = dx * m_rigid, dy * m_rigid, dz * m_rigid
+    o00, o01, o02 = mdx * dx, mdx * dy, mdx * dz
+    o10, o11, o12 = mdy * dx, mdy * dy, mdy * dz
+    o20, o21, o22 = mdz * dx, mdz * dy, mdz * dz
+    to = o00 + o11 + o22
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = model.rigid_inertia_kgm2.tolist()
+    inertia = np.array(
+        [
+            [r00 + (to - o00) + (tn - n00), r01 - o01 - n01, r02 - o02 - n02],
+            [r10 - o10 - n10, r11 + (to - o11) + (tn - n11), r12 - o12 - n12],
+            [r20 - o20 - n20, r21 - o21 - n21, r22 + (to - o22) + (tn - n22)],
+        ]
     )
     return MassProperties(mass_kg=m_total, cg_body_m=cg, inertia_kgm2=inertia)

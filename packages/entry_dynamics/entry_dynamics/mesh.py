@@ -38,7 +38,7 @@ import numpy.typing as npt
 from entry_dynamics.errors import GeometryError, NumericalError
 from entry_dynamics.geometry import SphereConeGeometry
 
-__all__ = ["SurfaceMesh", "build_mesh", "deform", "rib_node_positions"]
+__all__ = ["SurfaceMesh", "build_mesh", "deform", "deform_skirt", "rib_node_positions"]
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -385,18 +385,39 @@ def deform(mesh: SurfaceMesh, deflection_m: npt.ArrayLike) -> FloatArray:
     Raises:
         GeometryError: wrong shape. NumericalError: non-finite deflection.
     """
+    out = mesh.vertices_m.copy()
+    if mesh.n_rib == 0:
+        _checked_deflection(mesh, deflection_m)
+        return out
+    out[mesh.skirt_vertex_start :] = deform_skirt(mesh, deflection_m)
+    return out
+
+
+def _checked_deflection(mesh: SurfaceMesh, deflection_m: npt.ArrayLike) -> FloatArray:
     defl = np.asarray(deflection_m, dtype=np.float64)
     shape = (mesh.n_rib, mesh.n_node)
     if defl.shape != shape:
         raise GeometryError(f"deflection_m must have shape {shape}, got {defl.shape}")
-    out = mesh.vertices_m.copy()
+    return defl
+
+
+def deform_skirt(mesh: SurfaceMesh, deflection_m: npt.ArrayLike) -> FloatArray:
+    """The skirt block ``deform(mesh, deflection_m)[mesh.skirt_vertex_start:]``, m, alone.
+
+    The coupling loop's form of :func:`deform`: the rigid vertices never move, so only the
+    (nv - skirt_vertex_start, 3) skirt vertices are computed (the same values as
+    :func:`deform`). Zero rows for a rigid vehicle.
+
+    Raises:
+        GeometryError: wrong shape. NumericalError: non-finite deflection.
+    """
+    defl = _checked_deflection(mesh, deflection_m)
     if mesh.n_rib == 0:
-        return out
+        return np.zeros((0, 3))
     if not np.isfinite(defl).all():
         raise NumericalError("deflection_m contains NaN or infinity")
     nodes = _rib_nodes(mesh.rib_basis_m, mesh.rib_x_m, defl)
-    out[mesh.skirt_vertex_start :] = _skirt_vertices(mesh.skirt_interp, nodes)
-    return out
+    return _skirt_vertices(mesh.skirt_interp, nodes)
 
 
 def rib_node_positions(mesh: SurfaceMesh, vertices_m: FloatArray) -> FloatArray:

@@ -33,6 +33,28 @@ def normalize(e: ArrayLike) -> FloatArray:
     return q / n
 
 
+def dcm_components(
+    e0: float, e1: float, e2: float, e3: float
+) -> tuple[float, float, float, float, float, float, float, float, float]:
+    """The nine entries of C_n2b, row by row (c00, c01, c02, c10, ..., c22), as plain floats.
+
+    The hot-path form of :func:`dcm_ned_to_body` (same floating-point operations): the
+    coupling loop and ``eom.derivatives`` use it without building a (3, 3) array.
+    """
+    e00, e11, e22, e33 = e0 * e0, e1 * e1, e2 * e2, e3 * e3
+    return (
+        e00 + e11 - e22 - e33,
+        2.0 * (e1 * e2 + e0 * e3),
+        2.0 * (e1 * e3 - e0 * e2),
+        2.0 * (e1 * e2 - e0 * e3),
+        e00 - e11 + e22 - e33,
+        2.0 * (e2 * e3 + e0 * e1),
+        2.0 * (e1 * e3 + e0 * e2),
+        2.0 * (e2 * e3 - e0 * e1),
+        e00 - e11 - e22 + e33,
+    )
+
+
 def dcm_ned_to_body(e: ArrayLike) -> FloatArray:
     """Direction cosine matrix C_n2b (3, 3) of a unit quaternion: ``v_body = C @ v_ned``.
 
@@ -40,25 +62,7 @@ def dcm_ned_to_body(e: ArrayLike) -> FloatArray:
     not orthonormal.
     """
     e0, e1, e2, e3 = np.asarray(e, dtype=np.float64).reshape(4).tolist()
-    return np.array(
-        [
-            [
-                e0 * e0 + e1 * e1 - e2 * e2 - e3 * e3,
-                2.0 * (e1 * e2 + e0 * e3),
-                2.0 * (e1 * e3 - e0 * e2),
-            ],
-            [
-                2.0 * (e1 * e2 - e0 * e3),
-                e0 * e0 - e1 * e1 + e2 * e2 - e3 * e3,
-                2.0 * (e2 * e3 + e0 * e1),
-            ],
-            [
-                2.0 * (e1 * e3 + e0 * e2),
-                2.0 * (e2 * e3 - e0 * e1),
-                e0 * e0 - e1 * e1 - e2 * e2 + e3 * e3,
-            ],
-        ]
-    )
+    return np.array(dcm_components(e0, e1, e2, e3)).reshape(3, 3)
 
 
 def from_dcm(c_ned_to_body: ArrayLike) -> FloatArray:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -14,8 +15,13 @@ from entry_dynamics.trajectory import StepRecord
 
 
 def altitude_of_position_m(position_m: np.ndarray, planet: Planet) -> float:
-    """Altitude above the reference sphere of a planet-fixed Cartesian position (m)."""
-    return float(np.linalg.norm(position_m)) - planet.radius_m
+    """Altitude above the reference sphere of a planet-fixed Cartesian position (m).
+
+    |position| - R, with |position| = sqrt(x^2 + y^2 + z^2) on floats (the atmosphere node uses
+    this very function on the position of `/entry/state`, so both modes sample the same float).
+    """
+    x, y, z = np.asarray(position_m, dtype=np.float64).reshape(3).tolist()
+    return math.sqrt(x * x + y * y + z * z) - planet.radius_m
 
 
 RibSolver = Callable[[np.ndarray], np.ndarray]
