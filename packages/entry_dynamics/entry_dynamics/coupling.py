@@ -13,13 +13,20 @@ One step k at time t_k = k * dt_ns:
 
 The direct transport calls the cores as functions; the ROS transport does the same exchanges
 over topics. Both feed the same float64 values into this loop, so trajectories are bit-identical.
+
+Performance (docs/performance.md): the per-panel products of the mesh are packed once per mesh
+update (:class:`entry_dynamics.aero.NewtonianPanels`: normals, A n and c x A n, the skirt block
+recomputed in place), so an aerodynamic evaluation is two small matrix-vector products; the
+flow state (DCM, body velocity, q, Mach, cp_max) of y_k is computed once and shared by the
+rib-load evaluation on the previous mesh and the first RK4 stage on the new one; the inertia's
+adjugate is computed once per mass update; an evaluation works on plain floats and returns only
+the derivative; the step record is written straight into its row.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
@@ -27,24 +34,21 @@ from atmosphere.sample import AtmosphereSample
 
 from entry_dynamics import state as st
 from entry_dynamics.aero import (
-    AeroCoefficients,
-    PanelGeometry,
-    aero_coefficients,
+    NewtonianPanels,
+    aero_coefficient_values,
     cp_max_rayleigh,
-    newtonian_loads,
     panel_geometry,
-    update_panel_geometry,
 )
 from entry_dynamics.aero_database import AeroDatabase, database_loads
-from entry_dynamics.eom import derivatives
+from entry_dynamics.eom import derivatives_of_floats, inertia_terms
 from entry_dynamics.errors import NumericalError
 from entry_dynamics.heating import sutton_graves_heat_flux_w_m2
 from entry_dynamics.integrator import rk4_step
 from entry_dynamics.load_transfer import rib_node_loads
 from entry_dynamics.mass import MassProperties, mass_properties
-from entry_dynamics.mesh import deform, rib_node_positions
-from entry_dynamics.quaternion import dcm_ned_to_body
-from entry_dynamics.trajectory import COLUMNS, StepRecord, Trajectory
+from entry_dynamics.mesh import deform_skirt, rib_node_positions
+from entry_dynamics.quaternion import dcm_components
+from entry_dynamics.trajectory import StepRecord, Trajectory
 from entry_dynamics.vehicle import RunSettings, Vehicle
 
 G0_MPS2 = 9.80665
@@ -73,19 +77,15 @@ class Transport(Protocol):
         ...
 
 
-@dataclass(frozen=True)
-class _Evaluation:
-    """Aerodynamics of one state on one mesh (internal)."""
+Flow = tuple[
+    tuple[float, float, float, float, float, float, float, float, float],
+    float, float, float, float, float, float, float, float,
+]
+"""Flow state of one evaluation: (C_n2b entries row by row, vx, vy, vz (m/s, body frame,
+relative to the air), speed (m/s), density (kg/m^3), q (Pa), Mach, cp_max)."""
 
-    derivative: np.ndarray
-    force_body_n: np.ndarray
-    moment_body_nm: np.ndarray
-    velocity_body_mps: np.ndarray
-    freestream: AtmosphereSample
-    density_kg_m3: float
-    dynamic_pressure_pa: float
-    mach: float
-    panel_force_n: np.ndarray | None
+Loads6 = tuple[float, float, float, float, float, float]
+"""(Fx, Fy, Fz) N and (Mx, My, Mz) N m about the CG, body frame."""
 
 
 class CouplingLoop:
@@ -117,52 +117,72 @@ class CouplingLoop:
         self._records: list[StepRecord] = []
         n_rib, n_node = vehicle.rib_count, vehicle.rib_nodes
         self.deflection_m = np.zeros((n_rib, n_node))
-        self._vertices = vehicle.mesh.vertices_m
-        self._panels = panel_geometry(self._vertices, vehicle.mesh.triangles)
-        self._mass = self._mass_properties(self._vertices)
+        mesh = vehicle.mesh
+        self._radius_m = settings.planet.radius_m
+        self._total_mass_kg = vehicle.mass.total_mass_kg
+        # the skirt triangles are the last block of the mesh and use only skirt vertices
+        self._panels = NewtonianPanels(
+            panel_geometry(mesh.vertices_m, mesh.triangles),
+            mesh.triangles,
+            mesh.n_triangles - mesh.n_skirt_triangles,
+            mesh.skirt_vertex_start,
+        )
+        # rib node (j, k) in the skirt vertex block (what rib_node_positions takes globally)
+        self._node_index = mesh.rib_node_vertex - mesh.skirt_vertex_start
+        self._node_positions = rib_node_positions(mesh, mesh.vertices_m)
+        self._set_mass(self._node_positions)
         self._entry_altitude_m = float(self.y[st.R]) - settings.planet.radius_m
 
     # --- one evaluation of the aerodynamics -------------------------------------------------
-    def _evaluate(
-        self,
-        y: np.ndarray,
-        env: AtmosphereSample,
-        panels: PanelGeometry,
-        mass: MassProperties,
-        need_panel_forces: bool = False,
-    ) -> _Evaluation:
-        planet = self.settings.planet
-        density, sound = env.held_density_sound(float(y[st.R]) - planet.radius_m)
-        c_n2b = dcm_ned_to_body(y[st.E0 : st.E3 + 1])
-        v_ned = y[st.U : st.W + 1]
+    def _set_mass(self, node_positions_m: np.ndarray) -> None:
+        """Mass properties with the rib-node masses at `node_positions_m` (n_rib, n_node, 3)."""
+        self._mass: MassProperties = mass_properties(self.vehicle.mass, node_positions_m)
+        cx, cy, cz = self._mass.cg_body_m.tolist()
+        self._cg = (cx, cy, cz)
+        self._inertia = inertia_terms(self._mass.inertia_kgm2)
+
+    def _flow(self, s: list[float], env: AtmosphereSample) -> Flow:
+        """Flow state at the state values `s` (``y.tolist()``) in the held freestream `env`."""
+        density, sound = env.held_density_sound(s[st.R] - self._radius_m)
+        c = dcm_components(s[st.E0], s[st.E1], s[st.E2], s[st.E3])
+        u, v, w = s[st.U], s[st.V], s[st.W]
         if env.wind_north_mps or env.wind_east_mps or env.wind_down_mps:
-            v_ned = v_ned - np.array([env.wind_north_mps, env.wind_east_mps, env.wind_down_mps])
-        v_body = c_n2b @ v_ned
-        vx, vy, vz = v_body.tolist()
+            u, v, w = u - env.wind_north_mps, v - env.wind_east_mps, w - env.wind_down_mps
+        vx = c[0] * u + c[1] * v + c[2] * w
+        vy = c[3] * u + c[4] * v + c[5] * w
+        vz = c[6] * u + c[7] * v + c[8] * w
         speed = math.sqrt(vx * vx + vy * vy + vz * vz)
         q_pa = 0.5 * density * speed * speed
         mach = speed / sound
+        newtonian = self.aero_database is None and speed > 0
+        cp_max = cp_max_rayleigh(mach, env.gamma) if newtonian else 0.0
+        return c, vx, vy, vz, speed, density, q_pa, mach, cp_max
+
+    def _loads(self, flow: Flow) -> Loads6:
+        """Aerodynamic force and moment about the CG on the current mesh."""
+        _c, vx, vy, vz, _speed, _density, q_pa, mach, cp_max = flow
         if self.aero_database is not None:
             geom = self.vehicle.geometry
             force, moment = database_loads(
-                self.aero_database, v_body, q_pa, mach, geom.reference_area_m2, geom.reference_length_m
+                self.aero_database, np.array([vx, vy, vz]), q_pa, mach,
+                geom.reference_area_m2, geom.reference_length_m,
             )
-            panel_force = None
-        else:
-            cp_max = cp_max_rayleigh(mach, env.gamma) if speed > 0 else 0.0
-            loads = newtonian_loads(
-                panels, v_body, q_pa, cp_max, mass.cg_body_m, need_panel_forces=need_panel_forces
-            )
-            force, moment, panel_force = loads.force_body_n, loads.moment_body_nm, loads.panel_force_n
-        dy = derivatives(
-            y, force, moment, self.vehicle.mass.total_mass_kg, mass.inertia_kgm2, planet,
-        )
-        return _Evaluation(dy, force, moment, v_body, env, density, q_pa, mach, panel_force)
+            fx, fy, fz = np.asarray(force, dtype=float).tolist()
+            mx, my, mz = np.asarray(moment, dtype=float).tolist()
+            return fx, fy, fz, mx, my, mz
+        return self._panels.force_moment(vx, vy, vz, q_pa, cp_max, self._cg)
 
-    def _mass_properties(self, vertices: np.ndarray) -> MassProperties:
-        if self.vehicle.rib_count:
-            return mass_properties(self.vehicle.mass, rib_node_positions(self.vehicle.mesh, vertices))
-        return mass_properties(self.vehicle.mass, np.zeros((0, 0, 3)))
+    def _derivative(self, s: list[float], flow: Flow, loads: Loads6) -> np.ndarray:
+        return derivatives_of_floats(
+            s, flow[0], loads[:3], loads[3:], self._total_mass_kg, self._inertia,
+            self.settings.planet,
+        )
+
+    def _stage(self, y: np.ndarray, env: AtmosphereSample) -> np.ndarray:
+        """dy/dt at `y` on the current mesh and mass (an RK4 stage)."""
+        s = y.tolist()
+        flow = self._flow(s, env)
+        return self._derivative(s, flow, self._loads(flow))
 
     # --- the step ----------------------------------------------------------------------------
     def step(self) -> StepRecord | None:
@@ -175,29 +195,30 @@ class CouplingLoop:
         _check_finite(y, k, "state")
 
         env = self.transport.freestream(k, time_ns, y)
+        s = y.tolist()
+        flow = self._flow(s, env)  # shared by the rib loads and the first RK4 stage
         if self.vehicle.rib_count and self.aero_database is None:
-            before = self._evaluate(y, env, self._panels, self._mass, need_panel_forces=True)
-            assert before.panel_force_n is not None
-            loads = rib_node_loads(self.vehicle.mesh, before.panel_force_n, self.vehicle.load_transfer)
+            mesh = self.vehicle.mesh
+            # skirt panel forces on the mesh of step k-1 (only skirt panels load the ribs)
+            _c, vx, vy, vz, _speed, _density, q_pa, _mach, cp_max = flow
+            panel_force = self._panels.tail_panel_forces(vx, vy, vz, q_pa, cp_max)
+            loads = rib_node_loads(mesh, panel_force, self.vehicle.load_transfer)
             _check_finite(loads, k, "rib loads")
-            positions = rib_node_positions(self.vehicle.mesh, self._vertices)
             deflection = np.asarray(
-                self.transport.rib_deflections(k, time_ns, loads, positions), dtype=float
+                self.transport.rib_deflections(k, time_ns, loads, self._node_positions), dtype=float
             )
             _check_finite(deflection, k, "rib deflections")
             self.deflection_m = deflection
-            self._vertices = deform(self.vehicle.mesh, deflection)
-            mesh = self.vehicle.mesh
-            self._panels = update_panel_geometry(
-                self._panels, self._vertices, mesh.triangles, mesh.n_triangles - mesh.n_skirt_triangles
-            )
-            self._mass = self._mass_properties(self._vertices)
+            skirt = deform_skirt(mesh, deflection)
+            self._panels.update_tail(skirt)
+            self._node_positions = skirt[self._node_index]
+            self._set_mass(self._node_positions)
         else:
             loads = np.zeros((self.vehicle.rib_count, self.vehicle.rib_nodes))
 
-        panels, mass = self._panels, self._mass
-        first = self._evaluate(y, env, panels, mass)
-        record = self._record(k, time_ns, y, first, mass, loads)
+        aero = self._loads(flow)
+        first = self._derivative(s, flow, aero)
+        record = self._record(k, time_ns, s, y, flow, aero, env, loads)
         self._records.append(record)
         self.transport.publish(k, time_ns, record)
         if self.on_step is not None:
@@ -216,8 +237,8 @@ class CouplingLoop:
 
         def rhs(_t: float, yy: np.ndarray) -> np.ndarray:
             if yy is y:
-                return first.derivative
-            return self._evaluate(yy, env, panels, mass).derivative
+                return first
+            return self._stage(yy, env)
 
         self.y = rk4_step(rhs, time_ns * 1e-9, y, self.settings.dt_ns * 1e-9)
         self.step_index = k + 1
@@ -239,65 +260,75 @@ class CouplingLoop:
         self,
         k: int,
         time_ns: int,
+        s: list[float],
         y: np.ndarray,
-        ev: _Evaluation,
-        mass: MassProperties,
+        flow: Flow,
+        aero: Loads6,
+        env: AtmosphereSample,
         loads_n: np.ndarray,
     ) -> StepRecord:
-        planet = self.settings.planet
+        """The step's record; its row is written in `COLUMNS` order (checked by the tests)."""
         geom = self.vehicle.geometry
-        total_mass = self.vehicle.mass.total_mass_kg
-        coeffs: AeroCoefficients = aero_coefficients(
-            ev.force_body_n, ev.moment_body_nm, ev.velocity_body_mps, ev.dynamic_pressure_pa,
+        total_mass = self._total_mass_kg
+        _c, vx, vy, vz, speed_air, density, q_pa, mach, _cp = flow
+        fx, fy, fz, mx, my, mz = aero
+        (ca, cy, cn, _cl_roll, cm_pitch, _cn_yaw, cd, cl_lift, _drag, _lift, alpha_deg, beta_deg,
+         total_alpha_deg) = aero_coefficient_values(
+            (fx, fy, fz), (mx, my, mz), (vx, vy, vz), q_pa,
             geom.reference_area_m2, geom.reference_length_m,
         )
-        speed = st.velocity_mps(y)
-        accel = float(np.linalg.norm(ev.force_body_n)) / total_mass
+        r, lat, lon, u, v, w = s[: st.W + 1]
+        accel = math.sqrt(fx * fx + fy * fy + fz * fz) / total_mass
         heat = sutton_graves_heat_flux_w_m2(
-            ev.density_kg_m3, float(np.linalg.norm(ev.velocity_body_mps)),
-            self.settings.nose_radius_m, self.settings.sutton_graves_k,
+            density, speed_air, self.settings.nose_radius_m, self.settings.sutton_graves_k
         )
         deflection = self.deflection_m
-        max_defl = float(np.max(np.abs(deflection))) if deflection.size else 0.0
-        tip = deflection[:, -1] if deflection.size else np.zeros(0)
-        values = {
-            "time_s": time_ns * 1e-9,
-            "altitude_m": float(y[st.R] - planet.radius_m),
-            "velocity_mps": speed,
-            "mach": ev.mach,
-            "dynamic_pressure_pa": ev.dynamic_pressure_pa,
-            "heat_flux_w_cm2": heat * 1e-4,
-            "g_load": accel / G0_MPS2,
-            "deceleration_mps2": accel,
-            "drag_coefficient": coeffs.cd,
-            "angle_of_attack_deg": coeffs.alpha_deg,
-            "max_rib_deflection_m": max_defl,
-            "latitude_deg": math.degrees(float(y[st.LAT])),
-            "longitude_deg": math.degrees(float(y[st.LON])),
-            "flight_path_angle_deg": math.degrees(st.flight_path_angle_rad(y)),
-            "heading_deg": math.degrees(st.heading_rad(y)),
-            "lift_coefficient": coeffs.cl_lift,
-            "axial_force_coefficient": coeffs.ca,
-            "normal_force_coefficient": coeffs.cn,
-            "side_force_coefficient": coeffs.cy,
-            "pitch_moment_coefficient": coeffs.cm_pitch,
-            "sideslip_deg": coeffs.beta_deg,
-            "total_angle_of_attack_deg": coeffs.total_alpha_deg,
-            "density_kg_m3": ev.density_kg_m3,
-            "mean_tip_deflection_m": float(np.mean(tip)) if tip.size else 0.0,
-            "cg_x_m": float(mass.cg_body_m[0]),
-            "atmosphere_extrapolated": 1.0 if ev.freestream.extrapolated else 0.0,
-            "step": float(k),
-        }
-        row = np.array([values[c] for c in COLUMNS], dtype=float)
+        if deflection.size:
+            max_defl = float(np.abs(deflection).max())
+            tip = deflection[:, -1]
+            mean_tip = float(tip.sum()) / tip.size
+        else:
+            max_defl = mean_tip = 0.0
+        row = np.array(
+            [
+                time_ns * 1e-9,  # time_s
+                r - self._radius_m,  # altitude_m
+                math.sqrt(u * u + v * v + w * w),  # velocity_mps (state.velocity_mps)
+                mach,
+                q_pa,  # dynamic_pressure_pa
+                heat * 1e-4,  # heat_flux_w_cm2
+                accel / G0_MPS2,  # g_load
+                accel,  # deceleration_mps2
+                cd,  # drag_coefficient
+                alpha_deg,  # angle_of_attack_deg
+                max_defl,  # max_rib_deflection_m
+                math.degrees(lat),
+                math.degrees(lon),
+                math.degrees(math.atan2(-w, math.hypot(u, v))),  # state.flight_path_angle_rad
+                math.degrees(math.atan2(v, u)),  # heading_deg (state.heading_rad)
+                cl_lift,  # lift_coefficient
+                ca,  # axial_force_coefficient
+                cn,  # normal_force_coefficient
+                cy,  # side_force_coefficient
+                cm_pitch,  # pitch_moment_coefficient
+                beta_deg,  # sideslip_deg
+                total_alpha_deg,  # total_angle_of_attack_deg
+                density,  # density_kg_m3
+                mean_tip,  # mean_tip_deflection_m
+                self._cg[0],  # cg_x_m
+                1.0 if env.extrapolated else 0.0,  # atmosphere_extrapolated
+                float(k),  # step
+            ]
+        )
+        force = np.array([fx, fy, fz])
         return StepRecord(
             step=k,
             time_ns=time_ns,
             values=row,
             y=y.copy(),
-            force_body_n=ev.force_body_n.copy(),
-            moment_body_nm=ev.moment_body_nm.copy(),
-            specific_force_body_mps2=ev.force_body_n / total_mass,
+            force_body_n=force,
+            moment_body_nm=np.array([mx, my, mz]),
+            specific_force_body_mps2=force / total_mass,
             deflection_m=deflection.copy(),
             loads_n=np.asarray(loads_n, dtype=float).copy(),
         )
@@ -307,7 +338,7 @@ def _check_finite(values: np.ndarray, step: int, quantity: str) -> None:
     """NumericalError naming the step, the quantity and where: the state component by name,
     or (rib, node) of a rib-node array; "and N more" if several values are bad."""
     values = np.asarray(values)
-    if np.all(np.isfinite(values)):
+    if np.isfinite(values).all():
         return
     bad = np.argwhere(~np.isfinite(values))
     first = tuple(int(i) for i in bad[0]) if values.ndim else ()
