@@ -28,8 +28,16 @@ lint: $(STAMP)
 	$(BIN)/python -m ruff check packages tools tests bench
 	$(BIN)/python -m mypy packages/atmosphere/atmosphere packages/rib_structure/rib_structure packages/entry_dynamics/entry_dynamics tools/entry_sim
 
-bench: $(STAMP)
+# AMAT (the peer 3-DOF code the bench compares with) pins numpy 1.26 / scipy 1.11, so it gets its
+# own venv; if it cannot be installed (offline), the bench says so and compares with our 3-DOF.
+AMAT_VENV := .venv-amat
+
+$(AMAT_VENV)/bin/python:
+	-$(PY) -m venv $(AMAT_VENV) && $(AMAT_VENV)/bin/pip install -q AMAT==2.3.0 \
+		|| rm -rf $(AMAT_VENV)
+
+bench: $(STAMP) $(AMAT_VENV)/bin/python
 	$(BIN)/python bench/run.py
 
 clean:
-	rm -rf $(VENV) out build *.egg-info
+	rm -rf $(VENV) $(AMAT_VENV) out build *.egg-info

@@ -14,6 +14,7 @@ import argparse
 import multiprocessing as mp
 import os
 import time
+from typing import Any
 
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 os.environ.setdefault("ROS_DOMAIN_ID", str(20 + os.getpid() % 180))
@@ -30,27 +31,55 @@ def _cloud(n_bytes: int) -> object:
     return msg
 
 
-def _echo_process(ready: mp.synchronize.Event, stop: mp.synchronize.Event) -> None:
+def _node(name: str, lean: bool, **kwargs: object) -> Any:
+    """A plain rclpy node, or (lean) one set up like the lockstep nodes: no parameter services."""
+    import rclpy
+    from entry_dynamics.ros.node_support import LEAN_NODE_OPTIONS
+
+    return rclpy.create_node(name, **kwargs, **(LEAN_NODE_OPTIONS if lean else {}))
+
+
+def _lean(node: Any, lean: bool) -> None:
+    """Lean nodes also drop the default QoS event handlers (as the lockstep nodes do)."""
+    from entry_dynamics.ros.node_support import drop_qos_event_handlers
+
+    if lean:
+        drop_qos_event_handlers(node)
+
+
+def _echo_process(ready: mp.synchronize.Event, stop: mp.synchronize.Event, lean: bool) -> None:
     import rclpy
     from entry_dynamics.ros.qos import SIM_QOS
     from rclpy.executors import SingleThreadedExecutor
     from sensor_msgs.msg import PointCloud2
 
     rclpy.init()
-    node = rclpy.create_node("bench_echo")
+    node = _node("bench_echo", lean)
     pub = node.create_publisher(PointCloud2, PONG, SIM_QOS)
     node.create_subscription(PointCloud2, PING, pub.publish, SIM_QOS)
+    _lean(node, lean)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     ready.set()
+    if lean:  # as the lockstep peer nodes run: spin() until SIGTERM shuts the context down
+        from rclpy.executors import ExternalShutdownException
+
+        try:
+            executor.spin()
+        except (ExternalShutdownException, Exception):  # SIGTERM from the parent ends the bench
+            return
     while not stop.is_set():
         executor.spin_once(timeout_sec=0.05)
     node.destroy_node()
     rclpy.shutdown()
 
 
-def ping_pong(round_trips: int, two_processes: bool, n_bytes: int = 2048) -> float:
-    """Round trips per second of a request/answer pair."""
+def ping_pong(round_trips: int, two_processes: bool, n_bytes: int = 2048, lean: bool = False) -> float:
+    """Round trips per second of a request/answer pair.
+
+    `lean`: nodes without parameter services and QoS event handlers, waiting without a timeout
+    (how the lockstep nodes run); otherwise plain `rclpy.create_node` nodes, `spin_once(1 s)`.
+    """
     import rclpy
     from entry_dynamics.ros.qos import SIM_QOS
     from rclpy.context import Context
@@ -60,23 +89,25 @@ def ping_pong(round_trips: int, two_processes: bool, n_bytes: int = 2048) -> flo
     context = Context()
     rclpy.init(context=context)
     executor = SingleThreadedExecutor(context=context)
-    node = rclpy.create_node("bench_ping", context=context)
+    node = _node("bench_ping", lean, context=context)
     executor.add_node(node)
     got: list[int] = []
     pub = node.create_publisher(PointCloud2, PING, SIM_QOS)
     node.create_subscription(PointCloud2, PONG, lambda _m: got.append(1), SIM_QOS)
+    _lean(node, lean)
     child = None
     stop = mp.get_context("spawn").Event()
     if two_processes:
         ctx = mp.get_context("spawn")
         ready = ctx.Event()
-        child = ctx.Process(target=_echo_process, args=(ready, stop), daemon=True)
+        child = ctx.Process(target=_echo_process, args=(ready, stop, lean), daemon=True)
         child.start()
         ready.wait(30)
     else:
-        echo = rclpy.create_node("bench_echo_local", context=context)
+        echo = _node("bench_echo_local", lean, context=context)
         echo_pub = echo.create_publisher(PointCloud2, PONG, SIM_QOS)
         echo.create_subscription(PointCloud2, PING, echo_pub.publish, SIM_QOS)
+        _lean(echo, lean)
         executor.add_node(echo)
     try:
         deadline = time.monotonic() + 30
@@ -94,14 +125,23 @@ def ping_pong(round_trips: int, two_processes: bool, n_bytes: int = 2048) -> flo
                 executor.spin_once(timeout_sec=0.05)
         got.clear()
         start = time.perf_counter()
+        if lean:  # wait as the lockstep stepper does: no timeout per spin, a steady tick instead
+            from entry_dynamics.ros.transport import TICK_S
+            from rclpy.clock import Clock, ClockType
+
+            node.create_timer(TICK_S, lambda: None, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        timeout = None if lean else 1.0
+        start = time.perf_counter()
         for i in range(round_trips):
             pub.publish(msg)
             while len(got) <= i:
-                executor.spin_once(timeout_sec=1.0)
+                executor.spin_once(timeout_sec=timeout)
         return round_trips / (time.perf_counter() - start)
     finally:
         stop.set()
         if child is not None:
+            if lean:
+                child.terminate()
             child.join(10)
             if child.is_alive():
                 child.kill()
@@ -123,8 +163,8 @@ def main() -> None:
 
     config = missions.get(args.mission, [f"simulation.stop_altitude_m={args.stop_altitude_m}"])
     rows = []
-    pp_in = ping_pong(args.round_trips, two_processes=False)
-    pp_two = ping_pong(args.round_trips, two_processes=True)
+    pp_in = ping_pong(args.round_trips, two_processes=False, lean=True)
+    pp_two = ping_pong(args.round_trips, two_processes=True, lean=True)
     for mode, ceiling in (("direct", None), ("ros", pp_in), ("ros-processes", pp_two)):
         result = run_mission(config, mode=mode)
         rows.append((mode, len(result.trajectory), result.wall_time_s, result.steps_per_second, ceiling))

@@ -5,7 +5,7 @@ child). Cases: the direct coupled human-cargo entry (12 ribs x 15 elements) with
 steps/s and aero evaluations/s; its scaling with ribs x elements; the same entry as a 3-DOF
 point mass (our code) and, if the `amat` package is importable, AMAT's 3-DOF; lockstep steps/s
 of the ros and ros-processes modes with and without recording beside a raw rclpy ping-pong;
-an 8-case stiffness sweep with 1 and 2 worker processes.
+`entry-sim study stiffness` (8 full entries) with --jobs 1 and --jobs 2.
 
 Run: `python bench/performance.py` (about 5 minutes on 2 cores), or `--case NAME` for one.
 """
@@ -20,33 +20,27 @@ import subprocess
 import sys
 import tempfile
 import time
-from concurrent.futures import ProcessPoolExecutor
-from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 os.environ.setdefault("ROS_DOMAIN_ID", str(20 + os.getpid() % 180))
 
+ROOT = Path(__file__).resolve().parents[1]
+GRAM_TABLE = ROOT / "packages" / "atmosphere" / "atmosphere" / "data" / "mars-gram-avg.dat"
+"""AMAT's own Mars-GRAM 2010 average table (AMAT reads this format), shipped with entry-sim."""
+POINT_MASS_CD = 1.55
+"""Drag coefficient of the 3-DOF runs (ours and AMAT's): the rigid 16 m vehicle's hypersonic CD."""
 EVALS_PER_STEP = 5
 """Aero evaluations per coupled step: one for the rib loads, four RK4 stages."""
 
 SHORT_STOP_M = 60_000.0
-STIFFNESS_EI = (84e6, 50e6, 42e6, 34e6, 16e6, 7e6, 4e6, None)
 
 
 def _mission(overrides: list[str]) -> Any:
     from entry_sim import missions
 
     return missions.get("human-cargo", overrides)
-
-
-def _sweep_case(ei: float | None) -> float:
-    from entry_sim.runner import run_mission
-
-    sets = [f"simulation.stop_altitude_m={SHORT_STOP_M}"]
-    sets.append(f"vehicle.ribs.bending_stiffness_nm2={ei}" if ei else "vehicle.ribs.flexible=false")
-    return float(run_mission(_mission(sets)).summary["max_rib_deflection_m"])
 
 
 def case(name: str, arg: str) -> dict[str, Any]:
@@ -66,17 +60,33 @@ def case(name: str, arg: str) -> dict[str, Any]:
 
         config = _mission([])
         built = build(config)
-        beta = config.vehicle.mass_kg / (1.55 * built.vehicle.geometry.reference_area_m2)
+        beta = config.vehicle.mass_kg / (POINT_MASS_CD * built.vehicle.geometry.reference_area_m2)
         start = time.perf_counter()
         p = run_point_mass(built.planet, atmosphere_of(config), built.y0, beta, config.simulation.dt_s, 0.0)
         wall = time.perf_counter() - start
-        return {"steps": len(p.time_s), "wall_s": wall, "steps_per_s": len(p.time_s) / wall}
+        return {"steps": len(p.time_s), "wall_s": wall, "steps_per_s": len(p.time_s) / wall,
+                "peak_g": float(p.deceleration_mps2.max()) / 9.80665}
     if name == "amat":
-        try:
-            import AMAT  # type: ignore[import-not-found]  # noqa: F401
-        except ImportError:
-            return {"skipped": "the PyPI package amat is not importable here"}
-        return {"skipped": "amat importable, but its Mars atmosphere data set is needed"}
+        from entry_sim.build import build
+
+        python = _amat_python()
+        if python is None:
+            return {"skipped": "the PyPI package amat is not importable (make bench installs it "
+                    "into .venv-amat; offline that fails)"}
+        config = _mission([])
+        built = build(config)
+        area = built.vehicle.geometry.reference_area_m2
+        e = config.entry
+        out = subprocess.run(
+            [python, str(Path(__file__).parent / "amat_entry.py"), str(GRAM_TABLE),
+             str(config.vehicle.mass_kg),
+             str(config.vehicle.mass_kg / (POINT_MASS_CD * area)), str(area), str(e.altitude_m),
+             str(e.velocity_mps), str(e.flight_path_angle_deg), str(config.simulation.dt_s)],
+            capture_output=True, text=True, timeout=600, check=False,
+        )
+        if out.returncode != 0:
+            return {"error": (out.stderr.strip().splitlines() or ["AMAT failed"])[-1]}
+        return dict(json.loads(out.stdout.strip().splitlines()[-1]))
     if name in ("ros", "ros-processes"):
         record = arg == "record"
         with tempfile.TemporaryDirectory() as tmp:
@@ -87,15 +97,32 @@ def case(name: str, arg: str) -> dict[str, Any]:
         sys.path.insert(0, str(Path(__file__).parent))
         from lockstep import ping_pong
 
-        rate = ping_pong(2000, two_processes=arg == "two")
+        where, _, lean = arg.partition(",")
+        rate = ping_pong(2000, two_processes=where == "two", lean=lean == "lean")
         return {"round_trips_per_s": rate}
     if name == "sweep":
-        jobs = int(arg)
-        start = time.perf_counter()
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as pool:
-            list(pool.map(_sweep_case, STIFFNESS_EI))
-        return {"cases": len(STIFFNESS_EI), "wall_s": time.perf_counter() - start}
+        # the paper's stiffness study as a user runs it: 8 full entries (rigid + 7 EI values)
+        with tempfile.TemporaryDirectory() as tmp:
+            start = time.perf_counter()
+            subprocess.run(
+                [sys.executable, "-m", "entry_sim.cli", "study", "stiffness", "--jobs", arg, "--quiet",
+                 "--out", tmp], check=True, capture_output=True, timeout=1800,
+            )
+            wall = time.perf_counter() - start
+        return {"cases": 8, "wall_s": wall}
     raise SystemExit(f"unknown case {name!r}")
+
+
+def _amat_python() -> str | None:
+    """An interpreter that can import AMAT: $ENTRY_SIM_AMAT_PYTHON, this one, or .venv-amat's."""
+    env = os.environ.get("ENTRY_SIM_AMAT_PYTHON")
+    candidates = [env] if env else [sys.executable, str(ROOT / ".venv-amat" / "bin" / "python")]
+    for python in candidates:
+        if Path(python).exists() and subprocess.run(
+            [python, "-c", "import AMAT"], capture_output=True, timeout=120, check=False
+        ).returncode == 0:
+            return python
+    return None
 
 
 def _child(name: str, arg: str = "") -> dict[str, Any]:
@@ -141,34 +168,51 @@ def main() -> None:
         label = f"direct to {SHORT_STOP_M / 1e3:g} km, {grid} ribs x el."
         print(f"| {label} | {d['steps']} | {d['wall_s']:.2f} | "
               f"{d['steps_per_s']:.0f} | {d['evals_per_s']:.0f} | {_rss(d)} |")
-    print(f"| 3-DOF point mass (ours), same entry | {pm['steps']} | {pm['wall_s']:.2f} | "
+    print(f"| 3-DOF point mass (ours, RK4), same entry, peak {pm['peak_g']:.2f} g | {pm['steps']} | "
+          f"{pm['wall_s']:.2f} | "
           f"{pm['steps_per_s']:.0f} | - | {_rss(pm)} |")
+    if "wall_s" in amat:
+        print(f"| AMAT 2.3.0 3-DOF (odeint), same ballistic entry, peak {amat['peak_g']:.2f} g | "
+              f"{amat['points']} points | {amat['wall_s']:.2f} | - | - | - |")
     ratio = full["wall_s"] / pm["wall_s"]
-    amat_text = amat.get("skipped") or amat.get("error") or f"{amat.get('wall_s', 0):.2f} s"
-    print(f"\ncoupled 6-DOF / 3-DOF wall time: {ratio:.1f}x (target <= 2x); AMAT: {amat_text}")
+    print(f"\ncoupled 6-DOF / our 3-DOF wall time: {ratio:.1f}x")
+    if "wall_s" in amat:
+        print(f"coupled 6-DOF / AMAT 3-DOF wall time: {full['wall_s'] / amat['wall_s']:.1f}x (target <= 2x)")
+    else:
+        print(f"AMAT: {amat.get('skipped') or amat.get('error')}; target <= 2x against our 3-DOF")
 
-    pp_in, pp_two = _child("ping_pong", "in"), _child("ping_pong", "two")
-    print("\n| lockstep mode | recording | steps | wall s | steps/s | ping-pong/s | ratio | peak RSS MB |")
+    pp = {key: _child("ping_pong", key) for key in ("in", "in,lean", "two", "two,lean")}
+    print("\n| raw rclpy ping-pong (2 KB PointCloud2, RELIABLE/KEEP_ALL) | round trips/s |")
+    print("|---|---|")
+    for key, label in (("in", "in-process, plain nodes"), ("in,lean", "in-process, lean nodes"),
+                       ("two", "two processes, plain nodes"), ("two,lean", "two processes, lean nodes")):
+        print(f"| {label} | {pp[key].get('round_trips_per_s', float('nan')):.0f} |")
+    print("\n(lean: no parameter services, no QoS event handlers, no spin timeout: as the lockstep "
+          "nodes run; a step makes two exchanges, so 0.5 of the ping-pong rate is the zero-compute limit)")
+    print("\n| lockstep mode | recording | steps | wall s | steps/s | ratio to plain ping-pong "
+          "| ratio to lean ping-pong | peak RSS MB |")
     print("|---|---|---|---|---|---|---|---|")
     rates: dict[str, float] = {}
-    for mode, ceiling in (("ros", pp_in), ("ros-processes", pp_two)):
+    for mode, where in (("ros", "in"), ("ros-processes", "two")):
+        plain = pp[where].get("round_trips_per_s", float("nan"))
+        lean = pp[f"{where},lean"].get("round_trips_per_s", float("nan"))
         for record in ("", "record"):
             d = _child(mode, record)
             if "error" in d:
                 print(f"| {mode} | {bool(record)} | error: {d['error']} | | | | | |")
                 continue
-            c = ceiling.get("round_trips_per_s", float("nan"))
             if not record:
                 rates[mode] = d["steps_per_s"]
             print(f"| {mode} | {'yes' if record else 'no'} | {d['steps']} | {d['wall_s']:.2f} | "
-                  f"{d['steps_per_s']:.0f} | {c:.0f} | {d['steps_per_s'] / c:.2f} | {_rss(d)} |")
+                  f"{d['steps_per_s']:.0f} | {d['steps_per_s'] / plain:.2f} | {d['steps_per_s'] / lean:.2f} "
+                  f"| {_rss(d)} |")
     dt_s = _mission([]).simulation.dt_s
     if "ros-processes" in rates:
         print(f"\nros-processes runs {rates['ros-processes'] * dt_s:.1f}x faster than real time "
               f"(dt {dt_s:g} s; target >= 20x); ros: {rates.get('ros', float('nan')) * dt_s:.1f}x")
 
     one, two = _child("sweep", "1"), _child("sweep", "2")
-    print("\n| 8-case stiffness sweep | wall s | peak RSS MB |")
+    print("\n| `entry-sim study stiffness` (8 full entries) | wall s | peak RSS MB |")
     print("|---|---|---|")
     print(f"| --jobs 1 | {one['wall_s']:.2f} | {_rss(one)} |")
     print(f"| --jobs 2 | {two['wall_s']:.2f} | {_rss(two)} |")

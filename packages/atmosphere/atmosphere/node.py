@@ -13,7 +13,12 @@ import sys
 from typing import Any
 
 from entry_dynamics.ros import messages, topics
-from entry_dynamics.ros.node_support import mission_of, report_request_error, spin_node_main
+from entry_dynamics.ros.node_support import (
+    LEAN_NODE_OPTIONS,
+    mission_of,
+    report_request_error,
+    spin_node_main,
+)
 from entry_dynamics.ros.qos import SIM_QOS
 from entry_dynamics.ros.table_codec import time_ns_of
 from entry_dynamics.transport import altitude_of_position_m
@@ -51,7 +56,7 @@ class AtmosphereNode(Node):
 
 def main(argv: list[str] | None = None) -> int:
     """Console script `atmosphere_node`."""
-    return spin_node_main(AtmosphereNode, argv)
+    return spin_node_main(lambda: AtmosphereNode(**LEAN_NODE_OPTIONS), argv)
 
 
 if __name__ == "__main__":

@@ -16,7 +16,12 @@ from typing import Any
 import numpy as np
 from entry_dynamics.ros import messages, topics
 from entry_dynamics.ros.errors import MessageError
-from entry_dynamics.ros.node_support import mission_of, report_request_error, spin_node_main
+from entry_dynamics.ros.node_support import (
+    LEAN_NODE_OPTIONS,
+    mission_of,
+    report_request_error,
+    spin_node_main,
+)
 from entry_dynamics.ros.qos import SIM_QOS
 from entry_dynamics.ros.table_codec import time_ns_of
 from rclpy.node import Node
@@ -65,7 +70,7 @@ class RibStructureNode(Node):
 
 def main(argv: list[str] | None = None) -> int:
     """Console script `rib_structure_node`."""
-    return spin_node_main(RibStructureNode, argv)
+    return spin_node_main(lambda: RibStructureNode(**LEAN_NODE_OPTIONS), argv)
 
 
 if __name__ == "__main__":

@@ -32,6 +32,7 @@ from rclpy.parameter import Parameter
 
 from entry_dynamics.coupling import CouplingLoop
 from entry_dynamics.node import EntryDynamicsNode
+from entry_dynamics.ros.node_support import LEAN_NODE_OPTIONS, drop_qos_event_handlers
 from entry_dynamics.trajectory import StepRecord, Trajectory
 
 
@@ -70,7 +71,7 @@ class InProcessSim:
         try:
             # No parameter services in-process: every service is one more entity in the one
             # executor's wait set, rebuilt on every spin (parameters are read at start-up).
-            quiet = {"context": self.context, "start_parameter_services": False}
+            quiet = {"context": self.context, **LEAN_NODE_OPTIONS}
             self.atmosphere = AtmosphereNode(config, **quiet)
             self.rib_structure = RibStructureNode(config, **quiet)
             self.dynamics = EntryDynamicsNode(
@@ -83,6 +84,7 @@ class InProcessSim:
                 ],
             )
             for node in (self.atmosphere, self.rib_structure, self.dynamics):
+                drop_qos_event_handlers(node)
                 self.add_node(node)
         except BaseException:
             self.close()

@@ -29,6 +29,32 @@ def mission_of(node: Node) -> Any:
     return missions.get(name, overrides)
 
 
+LEAN_NODE_OPTIONS: dict[str, Any] = {"start_parameter_services": False}
+"""Node keyword arguments of the lockstep nodes: no parameter services. Parameters are read once
+at start-up (`--ros-args -p ...`); six services per node would be six more entities in every
+wait set the executor builds, i.e. on the critical path of every exchange."""
+
+
+def drop_qos_event_handlers(node: Node) -> int:
+    """Destroy the QoS event handlers of the node's publishers and subscriptions; returns how many.
+
+    rclpy gives every publisher and subscription a default handler that logs incompatible-QoS
+    and incompatible-type events. Each is a Waitable that the SingleThreadedExecutor walks in
+    Python on every `spin_once` (it dominated the lockstep profile). Without them those events
+    are no longer logged; a QoS mismatch still shows, because the unmatched topic fails the
+    stepper's start-up barrier, which names it. Idempotent; call it after the node's last
+    `create_publisher`/`create_subscription` (later ones get their handlers again).
+    """
+    dropped = 0
+    for entity in [*node.publishers, *node.subscriptions]:
+        for handler in entity.event_handlers:
+            node.remove_waitable(handler)
+            handler.destroy()
+            dropped += 1
+        entity.event_handlers = []
+    return dropped
+
+
 def report_request_error(node: Node, status: Publisher, time_ns: int, err: BaseException) -> str:
     """A request the node could not answer: log one line and publish it on `/entry/status` as
     `error: <node> step-stamp <stamp ns>: <reason>` (the stepper aborts with that reason).
@@ -59,6 +85,7 @@ def spin_node_main(make_node: Callable[[], Node], argv: list[str] | None = None)
     node = None
     try:
         node = make_node()
+        drop_qos_event_handlers(node)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         executor.spin()

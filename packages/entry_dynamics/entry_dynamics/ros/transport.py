@@ -23,6 +23,8 @@ import numpy as np
 from atmosphere.sample import AtmosphereSample
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
+from rclpy.clock import Clock as RclpyClock
+from rclpy.clock import ClockType
 from rclpy.executors import Executor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -31,12 +33,17 @@ from std_msgs.msg import String
 
 from entry_dynamics.ros import messages, topics
 from entry_dynamics.ros.errors import LockstepTimeoutError, MessageError
+from entry_dynamics.ros.node_support import drop_qos_event_handlers
 from entry_dynamics.ros.qos import SIM_QOS
 from entry_dynamics.ros.table_codec import time_ns_of
 from entry_dynamics.trajectory import StepRecord
 
 STARTUP_RESEND_S = 0.5
 """During step 0, a request is re-published this often until answered (late discovery)."""
+TICK_S = 0.05
+"""A steady-clock timer of the stepper fires this often, so that a wait for an answer (a
+`spin_once` without timeout, which spares rclpy a timeout timer per call) wakes at least this
+often to check its deadline."""
 
 
 @dataclass(frozen=True)
@@ -51,6 +58,10 @@ class Peer:
 ATMOSPHERE = Peer("atmosphere", topics.STATE, topics.FREESTREAM)
 RIB_STRUCTURE = Peer("rib_structure", topics.RIB_LOADS, topics.RIB_DEFLECTIONS)
 PEERS: dict[str, Peer] = {p.name: p for p in (ATMOSPHERE, RIB_STRUCTURE)}
+
+
+def _wake() -> None:
+    """The tick timer's callback: nothing to do, returning from `spin_once` is the point."""
 
 
 def _at(step: int, time_ns: int) -> str:
@@ -121,6 +132,8 @@ class RosTransport:
         node.create_subscription(String, topics.STATUS, self._on_status, SIM_QOS)
         self.pacer = Pacer(real_time_factor, self._spin)
         self._consumed_ns = -1
+        self._tick = node.create_timer(TICK_S, _wake, clock=RclpyClock(clock_type=ClockType.STEADY_TIME))
+        drop_qos_event_handlers(node)
 
     @property
     def publishers(self) -> list[object]:
@@ -193,7 +206,7 @@ class RosTransport:
             if resend is not None and now >= next_resend:
                 resend()
                 next_resend = now + STARTUP_RESEND_S
-            self._spin(min(deadline - now, 0.05))
+            self.executor.spin_once()  # returns after one callback; the tick bounds the wait
 
     def _forget_before(self, time_ns: int) -> None:
         self._consumed_ns = time_ns - 1
@@ -238,9 +251,9 @@ class RosTransport:
     def freestream(self, step: int, time_ns: int, y: np.ndarray) -> AtmosphereSample:
         """Publish `/clock` and `/entry/state`, wait for the atmosphere's answer."""
         self._forget_before(time_ns)
-        clock = messages.clock_msg(time_ns)
         state = messages.state_msg(time_ns, y)
-        self._clock.publish(clock)
+        if self._clock.get_subscription_count():
+            self._clock.publish(messages.clock_msg(time_ns))
         self._state.publish(state)
         resend = (lambda: self._state.publish(state)) if step == 0 else None
         answer = self._await(ATMOSPHERE, time_ns, step, resend)
@@ -279,10 +292,17 @@ class RosTransport:
             ) from None
 
     def publish(self, step: int, time_ns: int, record: StepRecord) -> None:
-        """Publish the step's avionics and telemetry outputs, then pace to wall time if asked."""
-        self._aero.publish(messages.aero_msg(record))
-        self._imu.publish(messages.imu_msg(record))
-        self._telemetry.publish(messages.telemetry_msg(record))
+        """Publish the step's avionics and telemetry outputs, then pace to wall time if asked.
+
+        An output nobody subscribes to is not built (the QoS is volatile: a subscriber that
+        joins later would not get old messages anyway).
+        """
+        if self._aero.get_subscription_count():
+            self._aero.publish(messages.aero_msg(record))
+        if self._imu.get_subscription_count():
+            self._imu.publish(messages.imu_msg(record))
+        if self._telemetry.get_subscription_count():
+            self._telemetry.publish(messages.telemetry_msg(record))
         self.pacer.wait(time_ns)
 
     def status(self, text: str) -> None:
