@@ -117,8 +117,19 @@ def test_update_tail_reproduces_panel_geometry_of_the_deformed_mesh(mesh: Surfac
         ref = panel_geometry(deform(mesh, defl), mesh.triangles)
         # the same floating-point operations, so the same values
         assert np.array_equal(packed.normals, ref.normals.T)
-        assert np.array_equal(packed.load_matrix[:3], ref.area_normals_m2.T)
-        assert np.array_equal(packed.load_matrix[3:], ref.area_moments_m3.T)
+        assert np.array_equal(packed.load_matrix[:3], 2.0 * ref.area_normals_m2.T)  # 2 A n
+        assert np.array_equal(packed.load_matrix[3:], 2.0 * ref.area_moments_m3.T)
+
+
+def test_update_tail_of_a_degenerate_triangle_gives_a_zero_normal() -> None:
+    v = np.array([[0.0, 0, 0], [1.0, 0, 0], [2.0, 0, 0], [0.0, 1.0, 0.0]])
+    triangles = np.array([[0, 1, 3], [0, 1, 2], [0, 1, 3]])
+    packed = NewtonianPanels(panel_geometry(v, triangles), triangles, first=1)
+    packed.update_tail(v)
+    ref = panel_geometry(v, triangles)
+    assert np.all(packed.normals[:, 1] == 0.0) and np.all(packed.load_matrix[:, 1] == 0.0)
+    assert np.array_equal(packed.normals, ref.normals.T)
+    assert np.array_equal(packed.load_matrix[:3], 2.0 * ref.area_normals_m2.T)
 
 
 def test_packed_loads_agree_with_newtonian_loads_and_handle_zero_and_bad_velocity(

@@ -265,6 +265,8 @@ def newtonian_loads(
     return AeroLoads(force_body_n=force, moment_body_nm=moment, panel_force_n=panel_force)
 
 
+_TINY = np.finfo(np.float64).tiny
+"""Smallest normal float64: the divisor of a zero-area panel's (zero) cross product."""
 _ROT5 = np.array([0, 1, 2, 0, 1])
 """Row order x, y, z, x, y: rows 1:4 and 2:5 of such an array are (y, z, x) and (z, x, y)."""
 
@@ -275,14 +277,20 @@ class NewtonianPanels:
     The coupling loop's form of :class:`PanelGeometry` + :func:`newtonian_loads`: one
     evaluation is two small matrix-vector products (n . v_hat over the panels, then the six
     sums of A n and c x A n weighted by (n . v_hat)^2) and two element-wise passes, in
-    preallocated work arrays, and it returns plain floats. The panels from ``first`` on (the deployable skirt, the last block of the
-    mesh) are recomputed in place from new vertex positions by :meth:`update_tail` with the
-    same floating-point operations as :func:`panel_geometry`.
+    preallocated work arrays, and it returns plain floats. The panels from ``first`` on (the
+    deployable skirt, the last block of the mesh) are recomputed in place from new vertex
+    positions by :meth:`update_tail` with the floating-point operations of
+    :func:`panel_geometry` (so the same values, except that a panel of subnormal area gets a
+    zero normal).
+
+    The load matrix holds twice the products (2 A n is the edge cross product itself, which
+    saves two passes per update); the sums are halved with the other scalar factors, and since
+    scaling by 2 is exact the results equal those of the undoubled products.
 
     Attributes:
         normals: (3, nt) unit outward normals, one column per panel (zero for degenerate
             panels).
-        load_matrix: (6, nt) rows A n (m^2) and c x (A n) (m^3, moment arm about the body
+        load_matrix: (6, nt) rows 2 A n (m^2) and c x (2 A n) (m^3, moment arm about the body
             origin) of every panel.
         first: index of the first panel :meth:`update_tail` recomputes.
     """
@@ -306,8 +314,8 @@ class NewtonianPanels:
         nt = panels.n_panels
         self.normals: FloatArray = np.ascontiguousarray(panels.normals.T)
         self.load_matrix: FloatArray = np.empty((6, nt))
-        self.load_matrix[:3] = panels.area_normals_m2.T
-        self.load_matrix[3:] = panels.area_moments_m3.T
+        self.load_matrix[:3] = 2.0 * panels.area_normals_m2.T
+        self.load_matrix[3:] = 2.0 * panels.area_moments_m3.T
         self.first = nt if first is None else int(first)
         self._work = np.empty(nt)
         self._v_hat = np.empty(3)
@@ -347,15 +355,15 @@ class NewtonianPanels:
         np.multiply(e1[1:4], e2[2:5], out=cross)
         cross -= e1[2:5] * e2[1:4]
         x5[3:] = x5[:2]
+        self.load_matrix[:3, first:] = cross
         norm = np.sqrt((cross * cross).sum(axis=0))
-        np.divide(cross, np.where(norm > 0.0, norm, 1.0), out=self.normals[:, first:])
-        np.multiply(cross, 0.5, out=self.load_matrix[:3, first:])
+        # zero normal for a degenerate panel (0 / tiny), else cross / |cross|
+        np.divide(cross, np.maximum(norm, _TINY), out=self.normals[:, first:])
         c5 = corners.sum(axis=1)[_ROT5]  # (p0 + p1) + p2
         c5 /= 3.0
-        # c x (A n) = (c x 2 A n) / 2 (exact: the factor is a power of two)
-        moments = c5[1:4] * x5[2:5]
+        moments = self.load_matrix[3:, first:]  # c x (2 A n)
+        np.multiply(c5[1:4], x5[2:5], out=moments)
         moments -= c5[2:5] * x5[1:4]
-        np.multiply(moments, 0.5, out=self.load_matrix[3:, first:])
 
     def _unit_velocity(self, vx: float, vy: float, vz: float, q_pa: float) -> float:
         speed = math.sqrt(vx * vx + vy * vy + vz * vz)
@@ -393,7 +401,7 @@ class NewtonianPanels:
         np.maximum(s, 0.0, out=s)
         np.multiply(s, s, out=s)  # (n . v_hat)^2 on windward panels, else 0
         fx, fy, fz, ox, oy, oz = np.dot(self.load_matrix, s, out=self._sums).tolist()
-        k = -cp_max * dynamic_pressure_pa  # panel force = k (n . v_hat)^2 A n
+        k = -cp_max * dynamic_pressure_pa * 0.5  # panel force = k (n . v_hat)^2 (2 A n)
         fx, fy, fz = fx * k, fy * k, fz * k
         cx, cy, cz = cg_body_m
         # M_cg = sum c x F - cg x F_total
@@ -414,7 +422,7 @@ class NewtonianPanels:
         w = self._v_hat @ self.normals[:, first:]
         np.maximum(w, 0.0, out=w)
         w *= w
-        w *= -cp_max * dynamic_pressure_pa
+        w *= -cp_max * dynamic_pressure_pa * 0.5  # -cp q / 2, times 2 A n below
         return (self.load_matrix[:3, first:] * w).T
 
 

@@ -338,6 +338,10 @@ def _check_finite(values: np.ndarray, step: int, quantity: str) -> None:
     """NumericalError naming the step, the quantity and where: the state component by name,
     or (rib, node) of a rib-node array; "and N more" if several values are bad."""
     values = np.asarray(values)
+    # fast path: any NaN or infinity makes the float sum non-finite (a sum that overflows from
+    # finite values falls through to the exact test)
+    if values.dtype == np.float64 and math.isfinite(float(values.sum())):
+        return
     if np.isfinite(values).all():
         return
     bad = np.argwhere(~np.isfinite(values))

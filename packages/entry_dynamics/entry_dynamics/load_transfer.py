@@ -73,7 +73,8 @@ def rib_node_loads(
         return np.zeros((0, 0))
     # the skirt triangles are the last block of the mesh (build_mesh guarantees it)
     skirt_f = f[f.shape[0] - n_skirt :]
-    normal_component = np.einsum("ij,ij->i", skirt_f, mesh.skirt_panel_rib_normal)
+    # f . rib normal per panel, summed over the components (axis 0 of the (3, ns) views)
+    normal_component = (skirt_f.T * mesh.skirt_panel_rib_normal.T).sum(axis=0)
     loads = np.bincount(mesh.skirt_load_index, weights=normal_component, minlength=n_rib * n_node)
     rows = np.asarray(loads, dtype=np.float64).reshape(n_rib, n_node)
     if rule == "outer_node":
