@@ -213,6 +213,19 @@ def test_altitude_of_position_is_the_norm_minus_the_radius() -> None:
     assert altitude_of_position_m(p, MARS) == pytest.approx(np.linalg.norm(p) - MARS.radius_m, rel=1e-15)
 
 
+def test_direct_freestream_samples_the_altitude_the_atmosphere_node_computes() -> None:
+    """Bit for bit what the node takes from the position of `/entry/state` (ROS == direct)."""
+    from atmosphere.model import EmbeddedMarsAtmosphere
+
+    transport = DirectTransport(MARS, EmbeddedMarsAtmosphere(), None)
+    rng = np.random.default_rng(12)
+    for _ in range(20):
+        y = st.initial_state(MARS, rng.uniform(0.0, 130e3), rng.uniform(-60, 60), rng.uniform(-180, 180),
+                             5000.0, -10.0, 30.0)
+        expected = altitude_of_position_m(st.position_planet_fixed_m(y), MARS)
+        assert transport.freestream(0, 0, y).altitude_m == expected
+
+
 # --------------------------------------------------------------------------------- EOM, DCM
 def test_dcm_components_are_the_euler_321_rotation() -> None:
     roll, pitch, yaw = 0.3, -0.4, 1.1

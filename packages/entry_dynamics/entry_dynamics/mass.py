@@ -119,14 +119,18 @@ def mass_properties(model: MassModel, rib_node_positions_m: npt.ArrayLike) -> Ma
     p = pos.reshape(-1, 3)
     m_rigid = model.total_mass_kg - model._node_mass_sum_kg
     m_total = model.total_mass_kg
-    rigid_cg = model.rigid_cg_body_m
-    cg = (m_rigid * rigid_cg + m @ p) / m_total
+    rx, ry, rz = model.rigid_cg_body_m.tolist()
+    sx, sy, sz = (m @ p).tolist()
+    cx = (m_rigid * rx + sx) / m_total
+    cy = (m_rigid * ry + sy) / m_total
+    cz = (m_rigid * rz + sz) / m_total
+    cg = np.array([cx, cy, cz])
     # parallel axis theorem: rigid inertia + the rigid part as a point mass at its CG + the
     # node masses, each point contributing m [(d.d) E - d d^T] (3 x 3 arithmetic on floats)
     d = p - cg[None, :]
     (n00, n01, n02), (n10, n11, n12), (n20, n21, n22) = ((d * m[:, None]).T @ d).tolist()
     tn = n00 + n11 + n22
-    dx, dy, dz = (rigid_cg - cg).tolist()
+    dx, dy, dz = rx - cx, ry - cy, rz - cz
     mdx, mdy, mdz = dx * m_rigid, dy * m_rigid, dz * m_rigid
     o00, o01, o02 = mdx * dx, mdx * dy, mdx * dz
     o10, o11, o12 = mdy * dx, mdy * dy, mdy * dz

@@ -49,7 +49,11 @@ class DirectTransport:
         The altitude is taken from the planet-fixed position exactly as the atmosphere node
         takes it from `/entry/state`, so direct and ROS runs sample the same float.
         """
-        return self.atmosphere.sample(altitude_of_position_m(st.position_planet_fixed_m(y), self.planet))
+        # altitude_of_position_m(state.position_planet_fixed_m(y)) on floats: the same operations
+        r, lat, lon = float(y[st.R]), float(y[st.LAT]), float(y[st.LON])
+        c = math.cos(lat)
+        x, yy, z = r * (c * math.cos(lon)), r * (c * math.sin(lon)), r * math.sin(lat)
+        return self.atmosphere.sample(math.sqrt(x * x + yy * yy + z * z) - self.planet.radius_m)
 
     def rib_deflections(
         self, step: int, time_ns: int, loads_n: np.ndarray, node_positions_m: np.ndarray
