@@ -22,13 +22,14 @@ from entry_dynamics.ros import messages, topics
 from entry_dynamics.ros.errors import MessageError
 from entry_dynamics.ros.harness import InProcessSim
 from entry_dynamics.ros.launcher import NodeProcess, ProcessLauncher
+from entry_dynamics.ros.node_support import LEAN_NODE_OPTIONS, drop_qos_event_handlers
 from entry_dynamics.ros.qos import SIM_QOS
-from entry_dynamics.ros.recorder import McapRecorder, attach_raw_recorder
-from entry_dynamics.ros.table_codec import time_ns_of
+from entry_dynamics.ros.recorder import McapRecorder, attach_raw_recorder, stamp_ns_of_cdr
 from entry_dynamics.trajectory import Trajectory, trajectory_digest
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import String
 
@@ -118,17 +119,21 @@ class _Collector(Node):
     """Listens to a run from outside: telemetry rows, rib deflections and status lines."""
 
     def __init__(self, n_rib: int, n_node: int, context: Context) -> None:
-        super().__init__("entry_sim_collector", context=context)
+        super().__init__("entry_sim_collector", context=context, **LEAN_NODE_OPTIONS)
         self.n_rib, self.n_node = n_rib, n_node
         self.rows: list[np.ndarray] = []
-        self.deflections: dict[int, np.ndarray] = {}
+        self.deflections: dict[int, bytes] = {}
+        """Serialized `/entry/rib_deflections` by stamp (ns): only the worst step's is decoded."""
         self.status: list[str] = []
         self.arrivals: list[float] = []
         self.bad: str | None = None
         """Why a telemetry message could not be used (the run fails with it), None if all were fine."""
         self.create_subscription(PointCloud2, topics.TELEMETRY, self._on_telemetry, SIM_QOS)
-        self.create_subscription(PointCloud2, topics.RIB_DEFLECTIONS, self._on_deflections, SIM_QOS)
+        self.create_subscription(
+            PointCloud2, topics.RIB_DEFLECTIONS, self._on_deflections, SIM_QOS, raw=True
+        )
         self.create_subscription(String, topics.STATUS, self._on_status, SIM_QOS)
+        drop_qos_event_handlers(self)
 
     def _on_status(self, msg: String) -> None:
         self.status.append(str(msg.data))
@@ -144,14 +149,21 @@ class _Collector(Node):
         self.rows.append(row)
         self.arrivals.append(time.perf_counter())
 
-    def _on_deflections(self, msg: PointCloud2) -> None:
+    def _on_deflections(self, data: bytes) -> None:
         if self.n_rib:
-            stamp = time_ns_of(msg.header.stamp)
-            try:
-                grid = messages.deflections_of(msg, self.n_rib, self.n_node)
-            except MessageError:
-                return  # the stepper rejects the same message and names the rib_structure node
-            self.deflections.setdefault(stamp, grid)
+            stamp = stamp_ns_of_cdr(data)
+            if stamp is not None:
+                self.deflections.setdefault(stamp, data)
+
+    def deflection_shape(self, time_ns: int) -> np.ndarray | None:
+        """The deflections (n_rib, n_node) of the step at `time_ns` (None if missing or bad)."""
+        data = self.deflections.get(time_ns)
+        if data is None:
+            return None
+        try:
+            return messages.deflections_of(deserialize_message(data, PointCloud2), self.n_rib, self.n_node)
+        except MessageError:
+            return None  # the stepper rejects the same message and names the rib_structure node
 
     def done_steps(self) -> tuple[int, str] | None:
         """(steps, stop reason) once the stepper said `done`."""
@@ -351,7 +363,7 @@ def run_ros_processes(
     if collector.deflections:
         worst_step = int(np.argmax(traj["max_rib_deflection_m"]))
         worst_ns = worst_step * built.settings.dt_ns
-        shape = collector.deflections.get(worst_ns)
+        shape = collector.deflection_shape(worst_ns)
         if shape is not None:
             traj = Trajectory(traj.table, traj.states, shape, traj.stop_reason)
     arrivals = collector.arrivals[:steps]
