@@ -173,6 +173,7 @@ class CouplingLoop:
         return self._panels.force_moment(vx, vy, vz, q_pa, cp_max, self._cg)
 
     def _derivative(self, s: list[float], flow: Flow, loads: Loads6) -> np.ndarray:
+        """dy/dt (13,) at the state values `s` with the flow state's DCM and the given loads."""
         return derivatives_of_floats(
             s, flow[0], loads[:3], loads[3:], self._total_mass_kg, self._inertia,
             self.settings.planet,
