@@ -184,22 +184,6 @@ def panel_geometry(vertices_m: FloatArray, triangles: IntArray) -> PanelGeometry
     )
 
 
-def update_panel_geometry(
-    base: PanelGeometry, vertices_m: FloatArray, triangles: IntArray, first: int
-) -> PanelGeometry:
-    """`base` with the panels from index `first` on recomputed from `vertices_m`.
-
-    The coupling loop deforms only the skirt, whose triangles are the last block of the mesh:
-    this recomputes just those (the per-panel values equal a full :func:`panel_geometry`).
-    """
-    tail = panel_geometry(vertices_m, np.asarray(triangles)[first:])
-    names = ("centroids_m", "normals", "areas_m2", "area_normals_m2", "area_moments_m3")
-    head_arrays = [getattr(base, name)[:first] for name in names]
-    tail_arrays = [getattr(tail, name) for name in names]
-    c, n, a, an, am = (np.concatenate([h, t]) for h, t in zip(head_arrays, tail_arrays, strict=True))
-    return PanelGeometry._from_arrays(c, n, a, an, am)
-
-
 @dataclass(frozen=True, eq=False)
 class AeroLoads:
     """Aerodynamic loads in the body frame.
