@@ -34,9 +34,9 @@ def _cloud(n_bytes: int) -> object:
 def _node(name: str, lean: bool, **kwargs: object) -> Any:
     """A plain rclpy node, or (lean) one set up like the lockstep nodes: no parameter services."""
     import rclpy
-    from entry_dynamics.ros.node_support import LEAN_NODE_OPTIONS
+    from entry_dynamics.ros.node_support import lean_node_options
 
-    return rclpy.create_node(name, **kwargs, **(LEAN_NODE_OPTIONS if lean else {}))
+    return rclpy.create_node(name, **kwargs, **(lean_node_options() if lean else {}))
 
 
 def _lean(node: Any, lean: bool) -> None:

@@ -14,7 +14,7 @@ from typing import Any
 
 from entry_dynamics.ros import messages, topics
 from entry_dynamics.ros.node_support import (
-    LEAN_NODE_OPTIONS,
+    lean_node_options,
     mission_of,
     report_request_error,
     spin_node_main,
@@ -56,7 +56,7 @@ class AtmosphereNode(Node):
 
 def main(argv: list[str] | None = None) -> int:
     """Console script `atmosphere_node`."""
-    return spin_node_main(lambda: AtmosphereNode(**LEAN_NODE_OPTIONS), argv)
+    return spin_node_main(lambda: AtmosphereNode(**lean_node_options()), argv)
 
 
 if __name__ == "__main__":

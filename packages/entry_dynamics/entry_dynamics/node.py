@@ -21,7 +21,7 @@ from rclpy.node import Node
 
 from entry_dynamics.coupling import CouplingLoop
 from entry_dynamics.errors import EntryDynamicsError
-from entry_dynamics.ros.node_support import LEAN_NODE_OPTIONS, mission_of
+from entry_dynamics.ros.node_support import lean_node_options, mission_of
 from entry_dynamics.ros.transport import ATMOSPHERE, RIB_STRUCTURE, Peer, RosTransport
 from entry_dynamics.trajectory import StepRecord
 
@@ -80,7 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     node: EntryDynamicsNode | None = None
     code = 0
     try:
-        node = EntryDynamicsNode(**LEAN_NODE_OPTIONS)
+        node = EntryDynamicsNode(**lean_node_options())
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         loop = node.start(executor)

@@ -17,7 +17,7 @@ import numpy as np
 from entry_dynamics.ros import messages, topics
 from entry_dynamics.ros.errors import MessageError
 from entry_dynamics.ros.node_support import (
-    LEAN_NODE_OPTIONS,
+    lean_node_options,
     mission_of,
     report_request_error,
     spin_node_main,
@@ -70,7 +70,7 @@ class RibStructureNode(Node):
 
 def main(argv: list[str] | None = None) -> int:
     """Console script `rib_structure_node`."""
-    return spin_node_main(lambda: RibStructureNode(**LEAN_NODE_OPTIONS), argv)
+    return spin_node_main(lambda: RibStructureNode(**lean_node_options()), argv)
 
 
 if __name__ == "__main__":

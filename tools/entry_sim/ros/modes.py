@@ -22,7 +22,7 @@ from entry_dynamics.ros import messages, topics
 from entry_dynamics.ros.errors import MessageError
 from entry_dynamics.ros.harness import InProcessSim
 from entry_dynamics.ros.launcher import NodeProcess, ProcessLauncher
-from entry_dynamics.ros.node_support import LEAN_NODE_OPTIONS, drop_qos_event_handlers
+from entry_dynamics.ros.node_support import drop_qos_event_handlers, lean_node_options
 from entry_dynamics.ros.qos import SIM_QOS
 from entry_dynamics.ros.recorder import McapRecorder, attach_raw_recorder, stamp_ns_of_cdr
 from entry_dynamics.trajectory import Trajectory, trajectory_digest
@@ -119,7 +119,7 @@ class _Collector(Node):
     """Listens to a run from outside: telemetry rows, rib deflections and status lines."""
 
     def __init__(self, n_rib: int, n_node: int, context: Context) -> None:
-        super().__init__("entry_sim_collector", context=context, **LEAN_NODE_OPTIONS)
+        super().__init__("entry_sim_collector", context=context, **lean_node_options())
         self.n_rib, self.n_node = n_rib, n_node
         self.rows: list[np.ndarray] = []
         self.deflections: dict[int, bytes] = {}

@@ -32,7 +32,7 @@ from rclpy.parameter import Parameter
 
 from entry_dynamics.coupling import CouplingLoop
 from entry_dynamics.node import EntryDynamicsNode
-from entry_dynamics.ros.node_support import LEAN_NODE_OPTIONS, drop_qos_event_handlers
+from entry_dynamics.ros.node_support import drop_qos_event_handlers, lean_node_options
 from entry_dynamics.trajectory import StepRecord, Trajectory
 
 
@@ -69,19 +69,18 @@ class InProcessSim:
         self._loop: CouplingLoop | None = None
         self._records: list[StepRecord] = []
         try:
-            # No parameter services in-process: every service is one more entity in the one
-            # executor's wait set, rebuilt on every spin (parameters are read at start-up).
-            quiet = {"context": self.context, **LEAN_NODE_OPTIONS}
-            self.atmosphere = AtmosphereNode(config, **quiet)
-            self.rib_structure = RibStructureNode(config, **quiet)
+            # No services in-process: every service is one more entity in the one executor's
+            # wait set, rebuilt on every spin (parameters are read at start-up).
+            self.atmosphere = AtmosphereNode(config, context=self.context, **lean_node_options())
+            self.rib_structure = RibStructureNode(config, context=self.context, **lean_node_options())
             self.dynamics = EntryDynamicsNode(
                 config,
-                **quiet,
-                parameter_overrides=[
+                context=self.context,
+                **lean_node_options(
                     Parameter("timeout_s", value=float(timeout_s)),
                     Parameter("real_time_factor", value=float(real_time_factor)),
                     Parameter("wait_for_subscribers", value=list(wait_for_subscribers or [""])),
-                ],
+                ),
             )
             for node in (self.atmosphere, self.rib_structure, self.dynamics):
                 drop_qos_event_handlers(node)

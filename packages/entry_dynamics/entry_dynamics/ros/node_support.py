@@ -5,12 +5,15 @@ from __future__ import annotations
 import os
 import sys
 from collections.abc import Callable
-from typing import Any
+from typing import Any, cast
 
 import rclpy
+from rclpy.event_handler import EventHandler
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
+from rclpy.subscription import Subscription
 
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 
@@ -29,10 +32,18 @@ def mission_of(node: Node) -> Any:
     return missions.get(name, overrides)
 
 
-LEAN_NODE_OPTIONS: dict[str, Any] = {"start_parameter_services": False}
-"""Node keyword arguments of the lockstep nodes: no parameter services. Parameters are read once
-at start-up (`--ros-args -p ...`); six services per node would be six more entities in every
-wait set the executor builds, i.e. on the critical path of every exchange."""
+def lean_node_options(*overrides: Parameter) -> dict[str, Any]:
+    """Node keyword arguments of the lockstep nodes: no parameter services and no type
+    description service, plus `overrides` (parameter overrides; `--ros-args -p` still applies).
+
+    Parameters are read once at start-up; the seven services of a default node would be seven
+    more entities in every wait set the executor builds, i.e. on the critical path of every
+    exchange.
+    """
+    return {
+        "start_parameter_services": False,
+        "parameter_overrides": [Parameter("start_type_description_service", value=False), *overrides],
+    }
 
 
 def drop_qos_event_handlers(node: Node) -> int:
@@ -46,12 +57,15 @@ def drop_qos_event_handlers(node: Node) -> int:
     `create_publisher`/`create_subscription` (later ones get their handlers again).
     """
     dropped = 0
-    for entity in [*node.publishers, *node.subscriptions]:
-        for handler in entity.event_handlers:
+    entities: list[Publisher | Subscription] = [*node.publishers, *node.subscriptions]
+    for entity in entities:
+        # a list at run time (rclpy 7.1.6 annotates it as a single EventHandler)
+        handlers: list[EventHandler] = list(cast(Any, entity).event_handlers)
+        for handler in handlers:
             node.remove_waitable(handler)
             handler.destroy()
             dropped += 1
-        entity.event_handlers = []
+        cast(Any, entity).event_handlers = []
     return dropped
 
 
