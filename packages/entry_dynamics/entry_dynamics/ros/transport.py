@@ -27,6 +27,7 @@ from rclpy.clock import Clock as RclpyClock
 from rclpy.clock import ClockType
 from rclpy.executors import Executor
 from rclpy.node import Node
+from rclpy.subscription import Subscription
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, PointCloud2
 from std_msgs.msg import String
@@ -124,8 +125,10 @@ class RosTransport:
         self._answers: dict[str, dict[int, PointCloud2]] = {
             topics.FREESTREAM: {}, topics.RIB_DEFLECTIONS: {},
         }
-        for topic in self._answers:
-            node.create_subscription(PointCloud2, topic, self._answer_callback(topic), SIM_QOS)
+        self._answer_subs: dict[str, Subscription] = {
+            topic: node.create_subscription(PointCloud2, topic, self._answer_callback(topic), SIM_QOS)
+            for topic in self._answers
+        }
         self._stale: dict[str, int | None] = {topic: None for topic in self._answers}
         self.peer_errors: list[messages.PeerError] = []
         """Error statuses of other nodes on `/entry/status`, in arrival order."""
@@ -150,6 +153,21 @@ class RosTransport:
             self._on_answer(topic, msg)
 
         return callback
+
+    def _take_delivered(self, topic: str) -> None:
+        """Take the answers already delivered to `topic` without a round through the executor.
+
+        In one process the peer's callback publishes its answer inside our `spin_once`, and the
+        middleware hands it to our reader at once. Taking it here, exactly as the executor's
+        own take does (`Subscription.handle.take_message`), spares two wait-set builds per
+        exchange: the one after the executor's guard wake-up, which follows every callback, and
+        the one that would find the answer. Answers that arrive later, as in ros-processes, come
+        through the executor and `_on_answer` as before.
+        """
+        sub = self._answer_subs[topic]
+        with sub.handle:
+            while (taken := sub.handle.take_message(sub.msg_type, sub.raw)) is not None:
+                self._on_answer(topic, taken[0])
 
     def _on_answer(self, topic: str, msg: PointCloud2) -> None:
         stamp = time_ns_of(msg.header.stamp)
@@ -186,6 +204,7 @@ class RosTransport:
         self._stale[peer.answer_topic] = None
         while True:
             self._check_peer_errors(step, time_ns)
+            self._take_delivered(peer.answer_topic)
             if time_ns in store:
                 return store.pop(time_ns)
             later = sorted(s for s in store if s > time_ns)
