@@ -7,7 +7,7 @@ point mass (our code) and, if the `amat` package is importable, AMAT's 3-DOF; lo
 of the ros and ros-processes modes with and without recording beside a raw rclpy ping-pong;
 `entry-sim study stiffness` (8 full entries) with --jobs 1 and --jobs 2.
 
-Run: `python bench/performance.py` (about 5 minutes on 2 cores), or `--case NAME` for one.
+Run: `python bench/performance.py` (about 4-5 minutes on 2 cores), or `--case NAME` for one.
 """
 
 from __future__ import annotations
@@ -31,6 +31,8 @@ GRAM_TABLE = ROOT / "packages" / "atmosphere" / "atmosphere" / "data" / "mars-gr
 """AMAT's own Mars-GRAM 2010 average table (AMAT reads this format), shipped with entry-sim."""
 POINT_MASS_CD = 1.55
 """Drag coefficient of the 3-DOF runs (ours and AMAT's): the rigid 16 m vehicle's hypersonic CD."""
+REPEATS = 3
+"""Runs per lockstep and ping-pong case (the median is printed, with the range)."""
 EVALS_PER_STEP = 5
 """Aero evaluations per coupled step: one for the rib loads, four RK4 stages."""
 
@@ -100,6 +102,18 @@ def case(name: str, arg: str) -> dict[str, Any]:
         where, _, lean = arg.partition(",")
         rate = ping_pong(2000, two_processes=where == "two", lean=lean == "lean")
         return {"round_trips_per_s": rate}
+    if name == "parallel":
+        # the machine's own parallel ceiling: one direct entry alone, then two at once
+        cmd = [sys.executable, __file__, "--case", "direct", "--arg", "12x15"]
+        start = time.perf_counter()
+        subprocess.run(cmd, check=True, capture_output=True, timeout=600)
+        alone = time.perf_counter() - start
+        start = time.perf_counter()
+        pair = [subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for _ in range(2)]
+        for proc in pair:
+            proc.wait(timeout=600)
+        together = time.perf_counter() - start
+        return {"alone_s": alone, "together_s": together, "speedup": 2.0 * alone / together}
     if name == "sweep":
         # the paper's stiffness study as a user runs it: 8 full entries (rigid + 7 EI values)
         with tempfile.TemporaryDirectory() as tmp:
@@ -133,6 +147,24 @@ def _child(name: str, arg: str = "") -> dict[str, Any]:
     if out.returncode != 0:
         return {"error": (out.stderr.strip().splitlines() or ["failed"])[-1]}
     return dict(json.loads(out.stdout.strip().splitlines()[-1]))
+
+
+def _median_child(name: str, arg: str, key: str, repeats: int = REPEATS) -> dict[str, Any]:
+    """`_child` run `repeats` times: the run with the median `key`, its RSS the largest seen.
+
+    The VM this was written on gives run-to-run differences of up to 1.5x in the lockstep and
+    ping-pong rates, so those are medians, with the spread kept in `spread`.
+    """
+    runs = [_child(name, arg) for _ in range(repeats)]
+    good = sorted((r for r in runs if key in r), key=lambda r: float(r[key]))
+    if not good:
+        return runs[0]
+    median = dict(good[len(good) // 2])
+    median["spread"] = (float(good[0][key]), float(good[-1][key]))
+    rss = [r["peak_rss_mb"] for r in good if "peak_rss_mb" in r]
+    if rss:
+        median["peak_rss_mb"] = max(rss)
+    return median
 
 
 def _rss(d: dict[str, Any]) -> str:
@@ -181,14 +213,17 @@ def main() -> None:
     else:
         print(f"AMAT: {amat.get('skipped') or amat.get('error')}; target <= 2x against our 3-DOF")
 
-    pp = {key: _child("ping_pong", key) for key in ("in", "in,lean", "two", "two,lean")}
+    pp = {key: _median_child("ping_pong", key, "round_trips_per_s")
+          for key in ("in", "in,lean", "two", "two,lean")}
     print("\n| raw rclpy ping-pong (2 KB PointCloud2, RELIABLE/KEEP_ALL) | round trips/s |")
     print("|---|---|")
     for key, label in (("in", "in-process, plain nodes"), ("in,lean", "in-process, lean nodes"),
                        ("two", "two processes, plain nodes"), ("two,lean", "two processes, lean nodes")):
-        print(f"| {label} | {pp[key].get('round_trips_per_s', float('nan')):.0f} |")
+        lo, hi = pp[key].get("spread", (float("nan"), float("nan")))
+        print(f"| {label} | {pp[key].get('round_trips_per_s', float('nan')):.0f} ({lo:.0f}-{hi:.0f}) |")
     print("\n(lean: no parameter services, no QoS event handlers, no spin timeout: as the lockstep "
           "nodes run; a step makes two exchanges, so 0.5 of the ping-pong rate is the zero-compute limit)")
+    print(f"\n(medians of {REPEATS} runs, range in brackets)")
     print("\n| lockstep mode | recording | steps | wall s | steps/s | ratio to plain ping-pong "
           "| ratio to lean ping-pong | peak RSS MB |")
     print("|---|---|---|---|---|---|---|---|")
@@ -197,26 +232,35 @@ def main() -> None:
         plain = pp[where].get("round_trips_per_s", float("nan"))
         lean = pp[f"{where},lean"].get("round_trips_per_s", float("nan"))
         for record in ("", "record"):
-            d = _child(mode, record)
+            d = _median_child(mode, record, "steps_per_s")
             if "error" in d:
                 print(f"| {mode} | {bool(record)} | error: {d['error']} | | | | | |")
                 continue
             if not record:
                 rates[mode] = d["steps_per_s"]
+            lo, hi = d["spread"]
             print(f"| {mode} | {'yes' if record else 'no'} | {d['steps']} | {d['wall_s']:.2f} | "
-                  f"{d['steps_per_s']:.0f} | {d['steps_per_s'] / plain:.2f} | {d['steps_per_s'] / lean:.2f} "
-                  f"| {_rss(d)} |")
+                  f"{d['steps_per_s']:.0f} ({lo:.0f}-{hi:.0f}) | {d['steps_per_s'] / plain:.2f} | "
+                  f"{d['steps_per_s'] / lean:.2f} | {_rss(d)} |")
     dt_s = _mission([]).simulation.dt_s
     if "ros-processes" in rates:
         print(f"\nros-processes runs {rates['ros-processes'] * dt_s:.1f}x faster than real time "
               f"(dt {dt_s:g} s; target >= 20x); ros: {rates.get('ros', float('nan')) * dt_s:.1f}x")
 
-    one, two = _child("sweep", "1"), _child("sweep", "2")
+    ceiling = _median_child("parallel", "", "speedup")
+    pairs = [(_child("sweep", "1"), _child("sweep", "2")) for _ in range(2)]
+    speedups = [a["wall_s"] / b["wall_s"] for a, b in pairs]
+    one, two = pairs[0]
     print("\n| `entry-sim study stiffness` (8 full entries) | wall s | peak RSS MB |")
     print("|---|---|---|")
     print(f"| --jobs 1 | {one['wall_s']:.2f} | {_rss(one)} |")
     print(f"| --jobs 2 | {two['wall_s']:.2f} | {_rss(two)} |")
-    print(f"\nsweep speed-up: {one['wall_s'] / two['wall_s']:.2f}x (target >= 1.8x on 2 cores)")
+    print(f"\nsweep speed-up: {sum(speedups) / len(speedups):.2f}x, the mean of 2 alternating pairs "
+          f"({', '.join(f'{x:.2f}x' for x in speedups)}; the table shows the first; target >= 1.8x "
+          "on 2 cores)")
+    print(f"this machine's own ceiling: two independent entries at once run {ceiling['speedup']:.2f}x as "
+          f"fast as one after the other (median of {REPEATS}; range {ceiling['spread'][0]:.2f}-"
+          f"{ceiling['spread'][1]:.2f}x)")
 
 
 if __name__ == "__main__":
