@@ -5,7 +5,9 @@ child). Cases: the direct coupled human-cargo entry (12 ribs x 15 elements) with
 steps/s and aero evaluations/s; its scaling with ribs x elements; the same entry as a 3-DOF
 point mass (our code) and, if the `amat` package is importable, AMAT's 3-DOF; lockstep steps/s
 of the ros and ros-processes modes with and without recording beside a raw rclpy ping-pong;
-`entry-sim study stiffness` (8 full entries) with --jobs 1 and --jobs 2.
+`entry-sim study stiffness` (8 full entries) with --jobs 1 and --jobs 2, next to the machine's own
+parallel ceiling (one entry alone against two independent ones at once). Lockstep and ping-pong
+cases run 3 times (median and range): the timing of the VM this was written on varies a lot.
 
 Run: `python bench/performance.py` (about 4-5 minutes on 2 cores), or `--case NAME` for one.
 """
