@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, fields
+from functools import lru_cache
 
 import numpy as np
 from atmosphere.sample import AtmosphereSample
@@ -83,9 +84,13 @@ def sample_of(msg: PointCloud2) -> AtmosphereSample:
     return AtmosphereSample(**kwargs)  # type: ignore[arg-type]
 
 
+@lru_cache(maxsize=16)
 def _rib_index_columns(n_rib: int, n_node: int) -> tuple[np.ndarray, np.ndarray]:
+    """The (rib, node) columns of a rib table, built once per layout (read-only arrays)."""
     rib = np.repeat(np.arange(n_rib, dtype=float), n_node)
     node = np.tile(np.arange(n_node, dtype=float), n_rib)
+    rib.flags.writeable = False
+    node.flags.writeable = False
     return rib, node
 
 
