@@ -2,10 +2,13 @@
 
 The ping-pong is the ceiling of a lockstep exchange on this machine: one request and one answer
 of a ~2 KB PointCloud2 per round trip, RELIABLE + KEEP_ALL, SingleThreadedExecutor, in one
-process (the `ros` mode's situation) and across two processes (`ros-processes`). A coupled step
-makes two such exchanges (state -> freestream, loads -> deflections) plus the outputs.
+process (the `ros` mode's situation) and across two processes (`ros-processes`), with lean
+nodes set up as the lockstep nodes are (no services, no QoS event handlers, untimed spins;
+`ping_pong(..., lean=False)` measures plain `rclpy.create_node` nodes). A coupled step makes
+two such exchanges (state -> freestream, loads -> deflections) plus the outputs, so 0.5 of the
+ping-pong rate is the zero-compute limit of a step.
 
-Run: `python bench/lockstep.py [--steps-mission human-cargo] [--round-trips 2000]`.
+Run: `python bench/lockstep.py [--mission human-cargo] [--round-trips 2000]`.
 """
 
 from __future__ import annotations
@@ -170,7 +173,7 @@ def main() -> None:
         rows.append((mode, len(result.trajectory), result.wall_time_s, result.steps_per_second, ceiling))
     print(f"lockstep benchmark: {args.mission} to {args.stop_altitude_m / 1e3:g} km, "
           f"{os.cpu_count()} cores")
-    print(f"raw rclpy ping-pong (2 KB PointCloud2, RELIABLE/KEEP_ALL): in-process {pp_in:,.0f} "
+    print(f"raw rclpy ping-pong, lean nodes (2 KB PointCloud2, RELIABLE/KEEP_ALL): in-process {pp_in:,.0f} "
           f"round trips/s, two processes {pp_two:,.0f} round trips/s")
     print(f"{'mode':<14} {'steps':>6} {'wall s':>8} {'steps/s':>9} {'ping-pong/s':>12} {'ratio':>7}")
     for mode, steps, wall, sps, ceiling in rows:
