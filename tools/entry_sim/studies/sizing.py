@@ -277,6 +277,18 @@ def tables(
     return result, evals
 
 
+def paper_case(target: SizingTarget, options: StudyOptions, fpa_deg: float | None = None) -> Case:
+    """The rigid vehicle of the paper's diameter; at entry FPA `fpa_deg` if given (else the mission's)."""
+    overrides = diameter_overrides(target, target.paper_diameter_m, options.reduced)
+    label = f"{target.mission} D {target.paper_diameter_m:g} m"
+    if fpa_deg is None:
+        label += " (paper)"
+    else:
+        overrides = (*overrides, f"entry.flight_path_angle_deg={fpa_deg!r}")
+        label += f", FPA {fpa_deg:g} deg"
+    return Case(label, target.mission, overrides, mode=options.mode, columns=COLUMNS)
+
+
 def fpa_sensitivity_table(fpas: tuple[float, ...], runs: list[CaseResult]) -> Table:
     """The paper's diameter of each target flown at several entry flight path angles."""
     table = Table(
@@ -394,32 +406,22 @@ def run(options: StudyOptions) -> StudyResult:
     step = REDUCED_GRID_STEP_M if options.reduced else GRID_STEP_M
     with CaseRunner(options) as runner:
         searches, done = search(runner, options)
-        # the paper's diameters, for the figures and the notes
-        paper_cases = [
-            Case(
-                f"{s.target.mission} D {s.target.paper_diameter_m:g} m (paper)",
-                s.target.mission,
-                diameter_overrides(s.target, s.target.paper_diameter_m, options.reduced),
-                mode=options.mode,
-                columns=COLUMNS,
-            )
-            for s in searches
-        ]
-        paper_runs = runner.run(paper_cases, desc="sizing: paper diameters")
+        # the paper's diameters (for the figures and the notes) and their FPA sensitivity, in one
+        # batch; the sensitivity row at the mission's own FPA is the paper run itself
         fpas = REDUCED_FPA_SENSITIVITY_DEG if options.reduced else FPA_SENSITIVITY_DEG
-        fpa_cases = [
-            Case(
-                f"{t.mission} D {t.paper_diameter_m:g} m, FPA {fpa:g} deg",
-                t.mission,
-                (*diameter_overrides(t, t.paper_diameter_m, options.reduced),
-                 f"entry.flight_path_angle_deg={fpa!r}"),
-                mode=options.mode,
-                columns=COLUMNS,
-            )
-            for t in TARGETS
+        own = {t.mission: missions.get(t.mission).entry.flight_path_angle_deg for t in TARGETS}
+        extra = [(t, fpa) for t in TARGETS for fpa in fpas if fpa != own[t.mission]]
+        batch = runner.run(
+            [paper_case(t, options) for t in TARGETS] + [paper_case(t, options, fpa) for t, fpa in extra],
+            desc="sizing: paper diameters and FPA sensitivity",
+        )
+        paper_runs = batch[: len(TARGETS)]
+        extra_runs = dict(zip(((t.mission, fpa) for t, fpa in extra), batch[len(TARGETS) :], strict=True))
+        fpa_runs = [
+            paper_run if fpa == own[t.mission] else extra_runs[(t.mission, fpa)]
+            for t, paper_run in zip(TARGETS, paper_runs, strict=True)
             for fpa in fpas
         ]
-        fpa_runs = runner.run(fpa_cases, desc="sizing: FPA sensitivity")
         wall = dict(runner.wall_time_s)
     result, evals = tables(searches, done, step)
     fpa_table = fpa_sensitivity_table(fpas, fpa_runs)
@@ -467,7 +469,7 @@ def run(options: StudyOptions) -> StudyResult:
             + f"; the missions fly {missions.get(t.mission).entry.flight_path_angle_deg:g} deg, which "
             "reproduces Table 4's peak g (7.5) of the 16 m flexible human-cargo vehicle."
         )
-    cases += fpa_runs
+    cases += list(extra_runs.values())
     return StudyResult(
         name="sizing",
         title="Sizing: smallest rigid diameter for the parachute / SRP box (Fig. 5)",
@@ -505,6 +507,7 @@ __all__ = [
     "fpa_sensitivity_table",
     "grid_of",
     "interior_points",
+    "paper_case",
     "run",
     "search",
 ]
