@@ -413,19 +413,6 @@ def _cached_influence(
     return RibInfluence.build(x, ei, strut_m, method=method)  # type: ignore[arg-type]
 
 
-def _influence_for(x_m: ArrayLike, ei_nm2: ArrayLike, strut_m: float, method: str) -> RibInfluence:
-    _check_method(method)
-    x = _as_float_array(x_m, "x_m")
-    ei = _as_float_array(ei_nm2, "ei_nm2")
-    try:
-        a = float(strut_m)
-    except (TypeError, ValueError) as exc:
-        raise RibStructureError(f"strut_m must be a number, got {strut_m!r}") from exc
-    if x.ndim != 1:
-        _validate_nodes(x)  # raises with the shape in the message
-    return _cached_influence(x.tobytes(), ei.tobytes(), ei.shape, a, method)
-
-
 def influence_for(
     x_m: ArrayLike, ei_nm2: ArrayLike, strut_m: float, method: IntegrationMethod = "trapezoid"
 ) -> RibInfluence:
@@ -437,7 +424,16 @@ def influence_for(
     Raises:
         RibStructureError: naming the bad argument and value.
     """
-    return _influence_for(x_m, ei_nm2, strut_m, method)
+    _check_method(method)
+    x = _as_float_array(x_m, "x_m")
+    ei = _as_float_array(ei_nm2, "ei_nm2")
+    try:
+        a = float(strut_m)
+    except (TypeError, ValueError) as exc:
+        raise RibStructureError(f"strut_m must be a number, got {strut_m!r}") from exc
+    if x.ndim != 1:
+        _validate_nodes(x)  # raises with the shape in the message
+    return _cached_influence(x.tobytes(), ei.tobytes(), ei.shape, a, method)
 
 
 def solve_ribs(
@@ -479,7 +475,7 @@ def solve_ribs(
             f"ei_nm2 must have shape (n_node,) or (n_rib, n_node) = ({loads.shape[0]}, "
             f"{loads.shape[1]}), got {ei.shape}"
         )
-    return _influence_for(x_m, ei, strut_m, method).solve(loads)
+    return influence_for(x_m, ei, strut_m, method).solve(loads)
 
 
 def solve_rib(
@@ -501,7 +497,7 @@ def solve_rib(
     ei = _as_float_array(ei_nm2, "ei_nm2")
     if ei.ndim != 1:
         raise RibStructureError(f"ei_nm2 must have shape (n_node,), got {ei.shape}")
-    return _influence_for(x_m, ei, strut_m, method).solve(loads)
+    return influence_for(x_m, ei, strut_m, method).solve(loads)
 
 
 def rib_deflection(
