@@ -14,6 +14,7 @@ from typing import Any
 
 from entry_dynamics.ros import messages, topics
 from entry_dynamics.ros.node_support import (
+    drop_qos_event_handlers,
     lean_node_options,
     mission_of,
     report_request_error,
@@ -42,6 +43,7 @@ class AtmosphereNode(Node):
         self._pub = self.create_publisher(PointCloud2, topics.FREESTREAM, SIM_QOS)
         self._status = self.create_publisher(String, topics.STATUS, SIM_QOS)
         self.create_subscription(Odometry, topics.STATE, self._on_state, SIM_QOS)
+        drop_qos_event_handlers(self)  # lean lockstep node (node_support)
 
     def _on_state(self, msg: Odometry) -> None:
         time_ns = time_ns_of(msg.header.stamp)

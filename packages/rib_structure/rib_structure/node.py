@@ -17,6 +17,7 @@ import numpy as np
 from entry_dynamics.ros import messages, topics
 from entry_dynamics.ros.errors import MessageError
 from entry_dynamics.ros.node_support import (
+    drop_qos_event_handlers,
     lean_node_options,
     mission_of,
     report_request_error,
@@ -42,6 +43,7 @@ class RibStructureNode(Node):
         self._pub = self.create_publisher(PointCloud2, topics.RIB_DEFLECTIONS, SIM_QOS)
         self._status = self.create_publisher(String, topics.STATUS, SIM_QOS)
         self.create_subscription(PointCloud2, topics.RIB_LOADS, self._on_loads, SIM_QOS)
+        drop_qos_event_handlers(self)  # lean lockstep node (node_support)
 
     def _on_loads(self, msg: PointCloud2) -> None:
         time_ns = time_ns_of(msg.header.stamp)

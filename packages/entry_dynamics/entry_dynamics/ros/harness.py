@@ -32,7 +32,7 @@ from rclpy.parameter import Parameter
 
 from entry_dynamics.coupling import CouplingLoop
 from entry_dynamics.node import EntryDynamicsNode
-from entry_dynamics.ros.node_support import drop_qos_event_handlers, lean_node_options
+from entry_dynamics.ros.node_support import lean_node_options
 from entry_dynamics.trajectory import StepRecord, Trajectory
 
 
@@ -83,7 +83,6 @@ class InProcessSim:
                 ),
             )
             for node in (self.atmosphere, self.rib_structure, self.dynamics):
-                drop_qos_event_handlers(node)
                 self.add_node(node)
         except BaseException:
             self.close()

@@ -99,7 +99,6 @@ def spin_node_main(make_node: Callable[[], Node], argv: list[str] | None = None)
     node = None
     try:
         node = make_node()
-        drop_qos_event_handlers(node)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         executor.spin()
