@@ -267,6 +267,52 @@ def test_a_failing_case_is_a_row_with_its_error() -> None:
     assert "vehicle.mass_kg" in row["error"] and "\n" not in row["error"]
 
 
+class _Future:
+    """A stand-in Dask future: its statuses, in the order the results loop sees them."""
+
+    def __init__(self, key: str, *statuses: str) -> None:
+        self.key, self._statuses = key, list(statuses)
+
+    @property
+    def status(self) -> str:
+        return self._statuses[0]
+
+    def recomputed(self) -> None:
+        self._statuses.pop(0)
+
+    def result(self) -> dict[str, str]:
+        return {"case": self.key}
+
+
+class _Queue:
+    """A stand-in `distributed.as_completed`: hands back what was added, a batch per call."""
+
+    def __init__(self, futures: list[_Future]) -> None:
+        self.pending = list(futures)
+
+    def next_batch(self, block: bool = True) -> list[_Future]:
+        batch, self.pending = self.pending, []
+        return batch
+
+    def add(self, future: _Future) -> None:
+        future.recomputed()
+        self.pending.append(future)
+
+
+def test_a_result_lost_with_its_worker_is_awaited_again_not_a_lost_scheduler(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import distributed
+    from entry_sim.montecarlo import engine
+
+    # "lost": it finished on a worker that then died; the scheduler recomputes it
+    lost, fine = _Future("a", "lost", "finished"), _Future("b", "finished")
+    monkeypatch.setattr(distributed, "as_completed", _Queue)
+    client = type("Client", (), {"status": "running"})()
+    got = [result for _f, result in engine._results(client, [lost, fine], "tcp://127.0.0.1:1")]
+    assert sorted(r["case"] for r in got) == ["a", "b"]  # each once
+
+
 def test_statistics_of_known_rows() -> None:
     from entry_sim.montecarlo.statistics import compute_statistics, scalar_stats, wilson_interval
 

@@ -205,6 +205,8 @@ def _results(client: Any, futures: list[Any], address: str) -> Iterator[tuple[An
 
     One `distributed.as_completed` queue, polled without blocking (a blocking wait could not
     notice a lost scheduler; a `wait` per poll would leave a waiter per pending future behind).
+    A future whose result was lost with its worker goes back into the queue: it is not a lost
+    scheduler.
     """
     from distributed import as_completed
 
@@ -218,11 +220,16 @@ def _results(client: Any, futures: list[Any], address: str) -> Iterator[tuple[An
             time.sleep(POLL_S)
             continue
         for future in batch:
+            if future.status == "lost":
+                # finished on a worker that died before we took the result: the scheduler computes
+                # it again, and the queue hands it back when it is done
+                queue.add(future)
+                continue
             left -= 1
             if future.status == "finished":
                 yield future, future.result()
-            elif future.status in ("cancelled", "lost"):
-                raise MonteCarloError(f"lost the Dask scheduler {address} (cases {future.status})")
+            elif future.status == "cancelled":
+                raise MonteCarloError(f"lost the Dask scheduler {address} (cases cancelled)")
             else:
                 yield future, future.exception()
 
