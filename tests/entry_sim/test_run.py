@@ -149,6 +149,21 @@ def test_cli_run_writes_json_csv_and_plots(tmp_path: Path) -> None:
     assert "velocity_altitude.png" in pngs and len(pngs) >= 7
 
 
+def test_cli_timing_figures_are_consistent(tmp_path: Path) -> None:
+    out = _cli("run", "correlation-2.4m", "--set", "simulation.stop_altitude_m=60000", "--quiet",
+               "--json", str(tmp_path / "s.json"), "--timing", str(tmp_path / "t.json"))
+    assert out.returncode == 0, out.stderr
+    steps = json.loads((tmp_path / "s.json").read_text())["steps"]
+    timing = json.loads((tmp_path / "t.json").read_text())
+    assert timing["mode"] == "direct" and timing["steps"] == steps
+    # the figures are wall-clock (no bound on them here): their relations are exact
+    assert timing["steps_per_s"] * timing["stepping_s"] == pytest.approx(steps)
+    dt_s = missions.get("correlation-2.4m").simulation.dt_s
+    assert timing["real_time_factor"] == pytest.approx(steps * dt_s / timing["stepping_s"])
+    # start-up counts the interpreter and the imports: more than nothing, less than the whole process
+    assert timing["startup_s"] > 0 and timing["peak_rss_mb"] > 0
+
+
 def test_cli_json_to_stdout_is_pure_json() -> None:
     out = _cli("run", "correlation-2.4m", "--set", "simulation.stop_altitude_m=60000", "--json", "-")
     assert out.returncode == 0, out.stderr

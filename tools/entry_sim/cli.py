@@ -101,6 +101,11 @@ def _parser() -> argparse.ArgumentParser:
         help="ROS modes: do not start step 0 before TOPIC has a subscriber (repeatable), e.g. "
         "/entry/imu for your avionics node",
     )
+    run.add_argument(
+        "--timing", metavar="PATH.json",
+        help="write the run's wall-clock figures to PATH.json: start-up to step 0 (interpreter and "
+        "imports included), stepping time, steps/s, real-time factor, peak RSS",
+    )
     run.add_argument("--quiet", action="store_true", help="no progress bar, no summary text")
 
     params = sub.add_parser(
@@ -192,7 +197,9 @@ def _fmt(value: Any, unit: str = "", digits: int = 4) -> str:
     return f"{value} {unit}".strip()
 
 
-def format_summary(summary: dict[str, Any], name: str, wall_time_s: float) -> str:
+def format_summary(
+    summary: dict[str, Any], name: str, wall_time_s: float, startup_s: float | None = None
+) -> str:
     """The human-readable run summary."""
     rows = [
         ("steps", _fmt(summary["steps"])),
@@ -243,7 +250,8 @@ def format_summary(summary: dict[str, Any], name: str, wall_time_s: float) -> st
     final = summary["final"]
     rows.append(("final", f"t = {final['time_s']:.2f} s, h = {final['altitude_m']:.0f} m, "
                  f"V = {final['velocity_mps']:.1f} m/s ({final['stop_reason']})"))
-    rows.append(("wall time", f"{wall_time_s:.2f} s"))
+    rows.append(("wall time", f"{wall_time_s:.2f} s"
+                 + (f" (start-up to step 0: {startup_s:.2f} s)" if startup_s is not None else "")))
     width = max(len(k) for k, _ in rows)
     lines = [f"entry-sim run {name}"] + [f"  {k:<{width}}  {v}" for k, v in rows]
     for w in summary.get("warnings", []):
@@ -273,9 +281,25 @@ def _cmd_missions() -> int:
     return 0
 
 
+def timing_of(result: Any, mode: str) -> dict[str, Any]:
+    """The wall-clock figures of a finished run (`run --timing`): s, steps/s, MB."""
+    import resource
+
+    steps = len(result.trajectory)
+    stepping = result.loop_time_s if result.loop_time_s is not None else result.wall_time_s
+    dt_s = result.built.settings.dt_ns * 1e-9
+    rss_kb = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
+                 resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
+    return {
+        "mode": mode, "steps": steps, "startup_s": result.startup_s, "stepping_s": stepping,
+        "wall_time_s": result.wall_time_s, "steps_per_s": result.steps_per_second,
+        "real_time_factor": steps * dt_s / stepping if stepping > 0 else None,
+        "peak_rss_mb": rss_kb / 1024.0,
+    }
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from entry_sim import missions
-    from entry_sim.plots import RibShape, write_plots
     from entry_sim.runner import run_mission
 
     config = missions.get(args.mission, args.overrides)
@@ -295,7 +319,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
         _write_json(summary, args.json)
     if args.csv:
         result.trajectory.write_csv(Path(args.csv))
+    if args.timing:
+        _write_json(timing_of(result, args.mode), args.timing)
     if args.plots:
+        from entry_sim.plots import RibShape, write_plots  # matplotlib only for plots
+
         v = config.vehicle
         shape = None
         if result.built.ribs is not None:
@@ -304,7 +332,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         write_plots(result.trajectory, Path(args.plots), config.name, shape)
     if not args.quiet:
         stream = sys.stderr if args.json == "-" else sys.stdout
-        print(format_summary(summary, config.name, result.wall_time_s), file=stream)
+        print(format_summary(summary, config.name, result.wall_time_s, result.startup_s), file=stream)
     return 0
 
 

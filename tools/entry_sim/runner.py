@@ -17,6 +17,8 @@ from entry_mission.build import Built, atmosphere_of, build
 from entry_mission.config import MissionConfig
 from tqdm import tqdm
 
+from entry_sim.process_clock import process_age_s
+
 
 @dataclass(frozen=True)
 class RunResult:
@@ -28,6 +30,8 @@ class RunResult:
     wall_time_s: float
     loop_time_s: float | None = None
     """Wall time of the stepping alone (without start-up and discovery), when known."""
+    startup_s: float | None = None
+    """From the start of this process (interpreter and imports included) to step 0 (s)."""
 
     @property
     def steps_per_second(self) -> float:
@@ -124,6 +128,7 @@ def run_direct(
         plant=built.plant, controller=controller, imu=built.imu_model(),
         extended_aero=built.extended_aero,
     )
+    startup = process_age_s()
     start = time.perf_counter()
     try:
         trajectory = loop.run()
@@ -141,7 +146,7 @@ def run_direct(
         if recorder is not None:
             recorder.close()
     wall = time.perf_counter() - start
-    return finish(built, trajectory, wall)
+    return finish(built, trajectory, wall, startup_s=startup)
 
 
 def atmosphere_name(config: MissionConfig) -> str:
@@ -185,10 +190,11 @@ def summary_of(built: Built, trajectory: Trajectory) -> dict[str, Any]:
 
 
 def finish(
-    built: Built, trajectory: Trajectory, wall_time_s: float, loop_time_s: float | None = None
+    built: Built, trajectory: Trajectory, wall_time_s: float, loop_time_s: float | None = None,
+    startup_s: float | None = None,
 ) -> RunResult:
     """Summarise a finished trajectory."""
-    return RunResult(built, trajectory, summary_of(built, trajectory), wall_time_s, loop_time_s)
+    return RunResult(built, trajectory, summary_of(built, trajectory), wall_time_s, loop_time_s, startup_s)
 
 
 MODES = ("direct", "ros", "ros-processes")

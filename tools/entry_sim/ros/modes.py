@@ -35,6 +35,7 @@ from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import String
 
 from entry_sim.errors import EntrySimError
+from entry_sim.process_clock import process_age_s
 from entry_sim.ros.record import open_recorder
 from entry_sim.runner import AltitudeProgress, RunResult, finish
 
@@ -114,6 +115,7 @@ def run_ros(
                 attach_raw_recorder(listener, recorder)
                 sim.add_node(listener)
             loop = sim.start()
+            startup = process_age_s()
             stepping = time.perf_counter()
             try:
                 trajectory = loop.run()
@@ -132,7 +134,7 @@ def run_ros(
         bar.close()
         if recorder is not None:
             recorder.close()
-    return finish(built, trajectory, time.perf_counter() - start, loop_time)
+    return finish(built, trajectory, time.perf_counter() - start, loop_time, startup_s=startup)
 
 
 class _Collector(Node):
@@ -446,4 +448,7 @@ def run_ros_processes(
     arrivals = collector.arrivals[:steps]
     # Steps per second between the first and the last telemetry: the stepping phase alone.
     loop_time = (arrivals[-1] - arrivals[0]) * steps / (steps - 1) if steps > 1 else None
-    return finish(built, traj, time.perf_counter() - start, loop_time)
+    # step 0 began about one step before its telemetry arrived (arrivals are perf_counter times)
+    step_s = loop_time / steps if loop_time is not None else 0.0
+    startup = process_age_s() - (time.perf_counter() - arrivals[0]) - step_s if arrivals else None
+    return finish(built, traj, time.perf_counter() - start, loop_time, startup_s=startup)
