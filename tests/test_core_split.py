@@ -10,7 +10,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("atmosphere", "rib_structure", "entry_dynamics")
-ALLOWED = {"numpy", "scipy", *PACKAGES}
+ALLOWED = {"numpy", "scipy", "numba", *PACKAGES}  # numba: the compiled hot path (issue 12)
 
 
 def _is_ros_file(path: Path, pkg_dir: Path) -> bool:
@@ -47,7 +47,7 @@ def test_core_module_imports_no_ros(path: Path) -> None:
         name for name in _imports(path)
         if name not in ALLOWED and name not in sys.stdlib_module_names
     }
-    assert not bad, f"{path.relative_to(ROOT)} imports {sorted(bad)} (cores: numpy/scipy/stdlib only)"
+    assert not bad, f"{path.relative_to(ROOT)} imports {sorted(bad)} (cores: numpy/scipy/numba/stdlib only)"
 
 
 def _package_files() -> list[Path]:

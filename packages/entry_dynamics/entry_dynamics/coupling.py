@@ -34,6 +34,7 @@ from typing import Any, Protocol
 import numpy as np
 from atmosphere.sample import AtmosphereSample
 
+from entry_dynamics import kernel
 from entry_dynamics import state as st
 from entry_dynamics.actuation import ActuatorSet
 from entry_dynamics.actuators import Plant
@@ -50,7 +51,7 @@ from entry_dynamics.errors import CommandError, NumericalError
 from entry_dynamics.extended_aero import ExtendedAero, ExtendedPanels
 from entry_dynamics.heating import sutton_graves_heat_flux_w_m2
 from entry_dynamics.imu_model import ImuModel
-from entry_dynamics.integrator import rk4_step
+from entry_dynamics.integrator import _renormalize, rk4_step
 from entry_dynamics.load_transfer import rib_node_loads
 from entry_dynamics.mass import MassProperties, mass_properties, with_point_masses
 from entry_dynamics.mesh import deform_skirt, rib_node_positions, turned_rib_normals
@@ -156,8 +157,14 @@ class CouplingLoop:
         track_command_age: bool = False,
         imu: ImuModel | None = None,
         extended_aero: ExtendedAero | None = None,
+        compiled: bool = True,
     ) -> None:
         self.vehicle = vehicle
+        self.compiled = compiled
+        """Evaluate with the numba kernels (`entry_dynamics.kernel`); False runs the readable
+        numpy functions they are tested against (the same results to round-off)."""
+        if compiled:
+            kernel.warm_up()
         self.imu = imu
         """The IMU error model (None: an ideal IMU); its samples go to `/entry/imu` and the
         controller's sensors, never into the trajectory's truth."""
@@ -214,14 +221,74 @@ class CouplingLoop:
         # rib node (j, k) in the skirt vertex block (what rib_node_positions takes globally)
         self._node_index = mesh.rib_node_vertex - mesh.skirt_vertex_start
         self._node_positions = rib_node_positions(mesh, mesh.vertices_m)
+        if compiled:
+            self._setup_kernel(settings)
         self._set_mass(self._node_positions)
         self._entry_altitude_m = float(self.y[st.R]) - settings.planet.radius_m
+
+    def _setup_kernel(self, settings: RunSettings) -> None:
+        """The arrays the compiled kernels work on (built once)."""
+        mesh = self.vehicle.mesh
+        self._planet_arr = kernel.planet_array(settings.planet)
+        self._env_arr = np.zeros(kernel.ENV_SIZE)
+        self._env_of: AtmosphereSample | None = None
+        self._flow_arr = np.zeros(kernel.FLOW_SIZE)
+        self._loads_arr = np.zeros(6)
+        self._deriv_arr = np.zeros(st.STATE_SIZE)
+        # the kernel path for the panels: Modified Newtonian (the extended model stays numpy)
+        self._kernel_panels = self._extended is None and self.aero_database is None
+        self._newtonian_arr = self.aero_database is None and self._extended is None
+        panels = self._panels if isinstance(self._panels, NewtonianPanels) else self._panels.geometry
+        self._normals, self._load_matrix = panels.normals, panels.load_matrix
+        n_rib, n_node = self.vehicle.rib_count, self.vehicle.rib_nodes
+        self._rib_loads_arr = np.zeros((n_rib, n_node))
+        self._skirt_arr = np.zeros((max(mesh.n_vertices - mesh.skirt_vertex_start, 0), 3))
+        self._zero_hinge = np.zeros(n_rib)
+        self._tail_triangles = np.ascontiguousarray(
+            mesh.triangles[mesh.n_triangles - mesh.n_skirt_triangles :] - mesh.skirt_vertex_start,
+            dtype=np.int64,
+        )
+        # writable copies: numba compiles read-only arrays (the mesh's are frozen) separately
+        self._load_index = np.array(mesh.skirt_load_index, dtype=np.int64)
+        self._panel_rib_normal = np.array(mesh.skirt_panel_rib_normal, dtype=np.float64)
+        self._rib_basis = np.array(mesh.rib_basis_m, dtype=np.float64)
+        self._rib_x = np.array(mesh.rib_x_m, dtype=np.float64)
+        # each azimuth of the skirt interpolates at most two ribs: their indices and weights
+        interp = np.asarray(mesh.skirt_interp, dtype=np.float64)
+        self._interp_rib = np.zeros((interp.shape[0], 2), dtype=np.int64)
+        self._interp_weight = np.zeros((interp.shape[0], 2))
+        for az, row in enumerate(interp):
+            ribs = np.flatnonzero(row)
+            self._interp_rib[az, : ribs.size] = ribs
+            self._interp_weight[az, : ribs.size] = row[ribs]
+        self._mass_arrays = (
+            np.array(self.vehicle.mass.rib_node_mass_kg, dtype=np.float64).reshape(-1),
+            self.vehicle.mass.total_mass_kg, self.vehicle.mass.rigid_mass_kg,
+            np.array(self.vehicle.mass.rigid_cg_body_m, dtype=np.float64),
+            np.array(self.vehicle.mass.rigid_inertia_kgm2, dtype=np.float64),
+        )
+
+    def _env_array(self, env: AtmosphereSample) -> np.ndarray:
+        """The kernels' array of `env` (rebuilt when the sample changes)."""
+        if env is not self._env_of:
+            self._env_arr = kernel.env_array(env)
+            self._env_of = env
+        return self._env_arr
 
     # --- one evaluation of the aerodynamics -------------------------------------------------
     def _set_mass(self, node_positions_m: np.ndarray) -> None:
         """Mass properties with the rib-node masses at `node_positions_m` (n_rib, n_node, 3)
         (and the actuators' ballast position and propellant used)."""
-        self._mass: MassProperties = mass_properties(self.vehicle.mass, node_positions_m)
+        if self.compiled:
+            node_mass, total, rigid, rigid_cg, rigid_inertia = self._mass_arrays
+            cg, inertia = np.empty(3), np.empty((3, 3))
+            kernel.mass_properties(
+                node_mass, np.array(node_positions_m, dtype=np.float64).reshape(-1, 3),
+                total, rigid, rigid_cg, rigid_inertia, cg, inertia,
+            )
+            self._mass = MassProperties(mass_kg=total, cg_body_m=cg, inertia_kgm2=inertia)
+        else:
+            self._mass = mass_properties(self.vehicle.mass, node_positions_m)
         if self.actuators is not None and self.actuators.changes_mass:
             masses, points = self.actuators.mass_points()
             if masses.size:
@@ -229,10 +296,29 @@ class CouplingLoop:
             self._total_mass_kg = self._mass.mass_kg
         cx, cy, cz = self._mass.cg_body_m.tolist()
         self._cg = (cx, cy, cz)
-        self._inertia = inertia_terms(self._mass.inertia_kgm2)
+        if self.compiled:
+            self._cg_arr = np.array(self._cg)
+            self._inertia_arr = kernel.inertia_terms(self._mass.inertia_kgm2)
+            if not self._inertia_arr[18] > 0.0:
+                inertia_terms(self._mass.inertia_kgm2)  # raises, naming the determinant
+        else:
+            self._inertia = inertia_terms(self._mass.inertia_kgm2)
 
-    def _flow(self, s: list[float], env: AtmosphereSample) -> Flow:
-        """Flow state at the state values `s` (``y.tolist()``) in the held freestream `env`."""
+    def _flow(self, s: list[float], env: AtmosphereSample, y: np.ndarray | None = None) -> Flow:
+        """Flow state at the state values `s` (``y.tolist()``) in the held freestream `env`.
+
+        Compiled: from the array `y` by `kernel.flow_state`, left in ``_flow_arr`` too (where
+        the loads of this flow read it)."""
+        if self.compiled:
+            f = self._flow_arr
+            kernel.flow_state(np.asarray(y, dtype=np.float64), self._env_array(env), self._radius_m,
+                              self.settings.pressure_scale, self._newtonian_arr, f)
+            if self._extended is not None and f[kernel.SPEED] > 0:
+                density, sound = env.held_density_sound(s[st.R] - self._radius_m)
+                f[kernel.CP_MAX] = (self._extended.set_flow(f[kernel.SPEED], density, sound, env)
+                                    * self.settings.pressure_scale)
+            fl = f.tolist()
+            return (fl[0], fl[1], fl[2], fl[3], fl[4], fl[5], fl[6], fl[7], fl[8]), *fl[9:]  # type: ignore[return-value]
         density, sound = env.held_density_sound(s[st.R] - self._radius_m)
         c = dcm_components(s[st.E0], s[st.E1], s[st.E2], s[st.E3])
         u, v, w = s[st.U], s[st.V], s[st.W]
@@ -265,10 +351,22 @@ class CouplingLoop:
             fx, fy, fz = np.asarray(force, dtype=float).tolist()
             mx, my, mz = np.asarray(moment, dtype=float).tolist()
             return fx, fy, fz, mx, my, mz
+        if self.compiled and self._kernel_panels:  # the flow of the last _flow call is `flow`
+            kernel.force_moment(self._normals, self._load_matrix, self._flow_arr, self._cg_arr,
+                                self._loads_arr)
+            fx, fy, fz, mx, my, mz = self._loads_arr.tolist()
+            return fx, fy, fz, mx, my, mz
         return self._panels.force_moment(vx, vy, vz, q_pa, cp_max, self._cg)
 
-    def _derivative(self, s: list[float], flow: Flow, loads: Loads6) -> np.ndarray:
-        """dy/dt (13,) at the state values `s` with the flow state's DCM and the given loads."""
+    def _derivative(self, y: np.ndarray, s: list[float], flow: Flow, loads: Loads6) -> np.ndarray:
+        """dy/dt (13,) at the state `y` (its values `s`) with the flow state's DCM and the given
+        loads."""
+        if self.compiled:
+            out = np.empty(st.STATE_SIZE)
+            self._loads_arr[:] = loads
+            kernel.derivative(y, self._flow_arr, self._loads_arr, self._total_mass_kg,
+                              self._inertia_arr, self._planet_arr, out)
+            return out
         return derivatives_of_floats(
             s, flow[0], loads[:3], loads[3:], self._total_mass_kg, self._inertia,
             self.settings.planet,
@@ -277,8 +375,8 @@ class CouplingLoop:
     def _stage(self, y: np.ndarray, env: AtmosphereSample) -> np.ndarray:
         """dy/dt at `y` on the current mesh and mass (an RK4 stage)."""
         s = y.tolist()
-        flow = self._flow(s, env)
-        return self._derivative(s, flow, self._loads(flow))
+        flow = self._flow(s, env, y)
+        return self._derivative(y, s, flow, self._loads(flow))
 
     def _actuated_loads(self, flow: Flow, time_s: float, h_s: float) -> tuple[Loads6, Loads6]:
         """(aero + RCS + parachute loads, parachute loads alone) `h_s` into the step."""
@@ -292,9 +390,9 @@ class CouplingLoop:
     def _actuated_stage(self, y: np.ndarray, env: AtmosphereSample, t_s: float, t0_s: float) -> np.ndarray:
         """dy/dt at `y` at time `t_s` of the step that began at `t0_s`, actuators included."""
         s = y.tolist()
-        flow = self._flow(s, env)
+        flow = self._flow(s, env, y)
         total, _chute = self._actuated_loads(flow, t_s, t_s - t0_s)
-        return self._derivative(s, flow, total)
+        return self._derivative(y, s, flow, total)
 
     def _deform(self, deflection: np.ndarray) -> None:
         """Deform the skirt (and the hinge offsets, if actuated) and update panels and mass."""
@@ -303,9 +401,23 @@ class CouplingLoop:
         if self.actuators is not None and self.actuators.plant.ribs is not None:
             hinge = self.actuators.hinge_rad.copy()
             self._mesh_hinge = hinge
-        skirt = deform_skirt(mesh, deflection, hinge)
+        if self.compiled:
+            defl = np.array(deflection, dtype=np.float64)  # writable, contiguous: one kernel type
+            if defl.shape != self._rib_loads_arr.shape or not np.isfinite(defl).all():
+                deform_skirt(mesh, defl, hinge)  # raises, naming what is wrong
+            skirt = np.empty_like(self._skirt_arr)
+            kernel.deform_skirt(self._rib_basis, self._rib_x, defl,
+                                self._zero_hinge if hinge is None else hinge,
+                                self._interp_rib, self._interp_weight, skirt)
+            if self._kernel_panels:
+                kernel.update_tail(skirt, self._tail_triangles, self._panels.first, self._normals,
+                                   self._load_matrix)
+            else:
+                self._panels.update_tail(skirt)
+        else:
+            skirt = deform_skirt(mesh, deflection, hinge)
+            self._panels.update_tail(skirt)
         self._skirt_vertices = skirt
-        self._panels.update_tail(skirt)
         self._node_positions = skirt[self._node_index]
         self._set_mass(self._node_positions)
 
@@ -326,7 +438,7 @@ class CouplingLoop:
             env = self._env
             self.transport.tick(k, time_ns, y)
         s = y.tolist()
-        flow = self._flow(s, env)  # shared by the rib loads and the first RK4 stage
+        flow = self._flow(s, env, y)  # shared by the rib loads and the first RK4 stage
         act = self.actuators
         structure_due = k % self.settings.structure_every_steps == 0
         if self.vehicle.rib_count and self.aero_database is None and not structure_due:
@@ -348,8 +460,16 @@ class CouplingLoop:
                 rib_normal = turned_rib_normals(mesh, act.hinge_rad)
             # skirt panel forces on the mesh of step k-1 (only skirt panels load the ribs)
             _c, vx, vy, vz, _speed, _density, q_pa, _mach, cp_max = flow
-            panel_force = self._panels.tail_panel_forces(vx, vy, vz, q_pa, cp_max)
-            loads = rib_node_loads(mesh, panel_force, self.vehicle.load_transfer, rib_normal)
+            if self.compiled and self._kernel_panels:
+                normal = self._panel_rib_normal
+                if rib_normal is not None:
+                    normal = np.ascontiguousarray(rib_normal[mesh.panel_rib[mesh.skirt_panels]])
+                loads = np.empty_like(self._rib_loads_arr)
+                kernel.rib_loads(self._normals, self._load_matrix, self._panels.first, self._flow_arr,
+                                 normal, self._load_index, self.vehicle.load_transfer == "split", loads)
+            else:
+                panel_force = self._panels.tail_panel_forces(vx, vy, vz, q_pa, cp_max)
+                loads = rib_node_loads(mesh, panel_force, self.vehicle.load_transfer, rib_normal)
             _check_finite(loads, k, "rib loads")
             deflection = np.asarray(
                 self.transport.rib_deflections(k, time_ns, loads, self._node_positions), dtype=float
@@ -365,11 +485,11 @@ class CouplingLoop:
 
         if act is None:
             aero = self._loads(flow)
-            first = self._derivative(s, flow, aero)
+            first = self._derivative(y, s, flow, aero)
             record = self._record(k, time_ns, s, y, flow, aero, env, loads)
         else:
             total, self._chute = self._actuated_loads(flow, time_ns * 1e-9, 0.0)
-            first = self._derivative(s, flow, total)
+            first = self._derivative(y, s, flow, total)
             record = self._record(k, time_ns, s, y, flow, self._loads(flow), env, loads)
         if self.imu is not None:
             accel, rate = self.imu.sample(record.specific_force_body_mps2, y[st.BODY_RATES])
@@ -396,6 +516,10 @@ class CouplingLoop:
             return record
 
         t0 = time_ns * 1e-9
+        if act is None and self.compiled and self._kernel_panels:
+            self.y = self._rk4(y, first, self._env_array(env))
+            self.step_index = k + 1
+            return record
         if act is None:
             def rhs(_t: float, yy: np.ndarray) -> np.ndarray:
                 if yy is y:
@@ -412,6 +536,16 @@ class CouplingLoop:
             act.advance()
         self.step_index = k + 1
         return record
+
+    def _rk4(self, y: np.ndarray, first: np.ndarray, env: np.ndarray) -> np.ndarray:
+        """`integrator.rk4_step` of the unactuated Modified Newtonian vehicle, compiled whole."""
+        out = np.empty(st.STATE_SIZE)
+        if not kernel.rk4_step(y, first, self.settings.dt_ns * 1e-9, env, self._radius_m,
+                               self.settings.pressure_scale, self._normals, self._load_matrix,
+                               self._cg_arr, self._total_mass_kg, self._inertia_arr,
+                               self._planet_arr, out):
+            _renormalize(out, st.QUATERNION)  # raises NumericalError naming the norm
+        return out
 
     def shape(self, flow: Flow) -> Shape:
         """The current (deformed) forebody and each panel's pressure coefficient."""

@@ -1,0 +1,467 @@
+"""The compiled hot path (issue 12): one coupled evaluation in numba nopython code.
+
+Everything the coupling loop does per evaluation, on contiguous float64 arrays and scalars:
+the flow state (DCM, body-frame air velocity, q, Mach, cp_max), the Modified Newtonian panel
+pressures and their force and moment sums, the skirt panel forces summed to rib-node loads,
+the skirt's deformation and the new panel products, the mass properties, the 6-DOF derivative
+and the RK4 step. The readable numpy functions (`aero`, `load_transfer`, `mesh`, `mass`, `eom`,
+`integrator`) are the reference: `tests/entry_dynamics/test_kernel.py` holds each kernel to
+them at 1e-12 relative, the whole entry to 1e-9. The sums here run panel by panel (numpy's
+dot products add in blocks), so results agree to round-off, not bit for bit; every mode runs
+these same kernels, so modes stay bit-identical with each other.
+
+Array layouts (the coupling loop builds them once):
+
+* env (ENV_SIZE,): the held freestream of :func:`env_array`.
+* flow (FLOW_SIZE,): C_n2b row by row [0:9], vx, vy, vz (m/s, body frame, relative to the
+  air) [9:12], speed (m/s) [12], density (kg/m^3) [13], q (Pa) [14], Mach [15], cp_max [16].
+* normals (3, nt), load_matrix (6, nt): `aero.NewtonianPanels` (rows 2 A n, c x 2 A n).
+* planet (4,): GM (m^3/s^2), radius (m), J2, rotation rate (rad/s).
+* inertia (19,): `eom.inertia_terms`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from atmosphere.sample import AtmosphereSample
+
+from entry_dynamics.jit import announce_compilation, njit
+from entry_dynamics.planet import Planet
+
+ENV_SIZE = 11
+"""altitude_m, density_kg_m3, speed_of_sound_mps, density_scale_height_m, temperature_k,
+temperature_lapse_rate_k_m, gamma, gas_constant_j_kgk, wind north, east, down (m/s)."""
+FLOW_SIZE = 17
+SPEED, DENSITY, Q, MACH, CP_MAX = 12, 13, 14, 15, 16
+"""Indices into a flow array (C_n2b is [0:9], the body air velocity [9:12])."""
+TINY = float(np.finfo(np.float64).tiny)
+
+
+def env_array(env: AtmosphereSample) -> np.ndarray:
+    """The held freestream of a sample as the kernels take it (ENV_SIZE,)."""
+    return np.array([
+        env.altitude_m, env.density_kg_m3, env.speed_of_sound_mps, env.density_scale_height_m,
+        env.temperature_k, env.temperature_lapse_rate_k_m, env.gamma, env.gas_constant_j_kgk,
+        env.wind_north_mps, env.wind_east_mps, env.wind_down_mps,
+    ], dtype=np.float64)
+
+
+def planet_array(planet: Planet) -> np.ndarray:
+    """(4,) GM, radius, J2, rotation rate of a planet."""
+    return np.array([planet.gm_m3_s2, planet.radius_m, planet.j2, planet.rotation_rate_rad_s])
+
+
+@njit
+def cp_max_rayleigh(mach: float, gamma: float) -> float:
+    """`aero.cp_max_rayleigh` without its argument checks (the same operations)."""
+    expo = gamma / (gamma - 1.0)
+    m2 = mach * mach
+    if mach > 1.0:
+        pitot = ((gamma + 1.0) ** 2 * m2 / (4.0 * gamma * m2 - 2.0 * (gamma - 1.0))) ** expo * (
+            (1.0 - gamma + 2.0 * gamma * m2) / (gamma + 1.0)
+        )
+        return 2.0 / (gamma * m2) * (pitot - 1.0)
+    if mach < 1e-3:
+        return 1.0 + m2 / 4.0 + (2.0 - gamma) * m2 * m2 / 24.0
+    return 2.0 / (gamma * m2) * ((1.0 + 0.5 * (gamma - 1.0) * m2) ** expo - 1.0)
+
+
+@njit
+def flow_state(
+    y: np.ndarray, env: np.ndarray, radius_m: float, pressure_scale: float, newtonian: bool,
+    out: np.ndarray,
+) -> None:
+    """The flow state at `y` in the held freestream `env`, into `out` (FLOW_SIZE,).
+
+    `newtonian`: cp_max is Rayleigh's times `pressure_scale` (else 0: the caller sets it).
+    """
+    dh = (y[0] - radius_m) - env[0]
+    if dh == 0.0:
+        density, sound = env[1], env[2]
+    else:
+        density = env[1] * math.exp(-dh / env[3])
+        temperature = max(env[4] + env[5] * dh, 1.0)
+        sound = math.sqrt(env[6] * env[7] * temperature)
+    e0, e1, e2, e3 = y[6], y[7], y[8], y[9]
+    e00, e11, e22, e33 = e0 * e0, e1 * e1, e2 * e2, e3 * e3
+    out[0] = e00 + e11 - e22 - e33
+    out[1] = 2.0 * (e1 * e2 + e0 * e3)
+    out[2] = 2.0 * (e1 * e3 - e0 * e2)
+    out[3] = 2.0 * (e1 * e2 - e0 * e3)
+    out[4] = e00 - e11 + e22 - e33
+    out[5] = 2.0 * (e2 * e3 + e0 * e1)
+    out[6] = 2.0 * (e1 * e3 + e0 * e2)
+    out[7] = 2.0 * (e2 * e3 - e0 * e1)
+    out[8] = e00 - e11 - e22 + e33
+    u, v, w = y[3] - env[8], y[4] - env[9], y[5] - env[10]
+    vx = out[0] * u + out[1] * v + out[2] * w
+    vy = out[3] * u + out[4] * v + out[5] * w
+    vz = out[6] * u + out[7] * v + out[8] * w
+    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+    out[9], out[10], out[11] = vx, vy, vz
+    out[SPEED] = speed
+    out[DENSITY] = density
+    out[Q] = 0.5 * density * speed * speed
+    out[MACH] = speed / sound
+    if newtonian and speed > 0:
+        out[CP_MAX] = cp_max_rayleigh(speed / sound, env[6]) * pressure_scale
+    else:
+        out[CP_MAX] = 0.0
+
+
+@njit
+def force_moment(
+    normals: np.ndarray, load_matrix: np.ndarray, flow: np.ndarray, cg: np.ndarray, out: np.ndarray
+) -> None:
+    """Modified Newtonian force (N) and moment about `cg` (N m), body frame, into `out` (6,).
+
+    `aero.NewtonianPanels.force_moment`: cp = cp_max (n . v_hat)^2 on windward panels.
+    """
+    vx, vy, vz = flow[9], flow[10], flow[11]
+    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+    if speed == 0.0:
+        out[:] = 0.0
+        return
+    hx, hy, hz = vx / speed, vy / speed, vz / speed
+    s0 = s1 = s2 = s3 = s4 = s5 = 0.0
+    for i in range(normals.shape[1]):
+        s = hx * normals[0, i] + hy * normals[1, i] + hz * normals[2, i]
+        if s > 0.0:
+            s *= s
+            s0 += load_matrix[0, i] * s
+            s1 += load_matrix[1, i] * s
+            s2 += load_matrix[2, i] * s
+            s3 += load_matrix[3, i] * s
+            s4 += load_matrix[4, i] * s
+            s5 += load_matrix[5, i] * s
+    k = -flow[CP_MAX] * flow[Q] * 0.5
+    fx, fy, fz = s0 * k, s1 * k, s2 * k
+    cx, cy, cz = cg[0], cg[1], cg[2]
+    out[0], out[1], out[2] = fx, fy, fz
+    out[3] = s3 * k - (cy * fz - cz * fy)
+    out[4] = s4 * k - (cz * fx - cx * fz)
+    out[5] = s5 * k - (cx * fy - cy * fx)
+
+
+@njit
+def derivative(
+    y: np.ndarray, flow: np.ndarray, loads: np.ndarray, mass_kg: float, inertia: np.ndarray,
+    planet: np.ndarray, out: np.ndarray,
+) -> None:
+    """dy/dt (13,) of the 6-DOF state into `out`: `eom.derivatives_of_floats` (same operations).
+
+    `flow` supplies C_n2b; `loads` (6,) are the body force (N) and moment about the CG (N m).
+    """
+    r, lat, u, v, w = y[0], y[1], y[3], y[4], y[5]
+    e0, e1, e2, e3, p, q, rr = y[6], y[7], y[8], y[9], y[10], y[11], y[12]
+    c00, c01, c02, c10, c11, c12, c20, c21, c22 = (
+        flow[0], flow[1], flow[2], flow[3], flow[4], flow[5], flow[6], flow[7], flow[8])
+    fx, fy, fz, mx, my, mz = loads[0], loads[1], loads[2], loads[3], loads[4], loads[5]
+    gm, radius, j2, om = planet[0], planet[1], planet[2], planet[3]
+    inv_m = 1.0 / mass_kg
+    a_n = (c00 * fx + c10 * fy + c20 * fz) * inv_m
+    a_e = (c01 * fx + c11 * fy + c21 * fz) * inv_m
+    a_d = (c02 * fx + c12 * fy + c22 * fz) * inv_m
+    # translation (eom._translational)
+    s = math.sin(lat)
+    c = math.cos(lat)
+    t = s / c
+    inv_r = 1.0 / r
+    mu_r2 = gm / (r * r)
+    if j2 == 0.0:
+        g_n, g_e, g_d = 0.0, 0.0, mu_r2
+    else:
+        kk = j2 * (radius / r) ** 2
+        g_n = -3.0 * mu_r2 * kk * s * c
+        g_e = 0.0
+        g_d = mu_r2 * (1.0 - 1.5 * kk * (3.0 * s * s - 1.0))
+    two_om = 2.0 * om
+    om2_r_c = om * om * r * c
+    out[0] = -w
+    out[1] = u * inv_r
+    out[2] = v * inv_r / c
+    out[3] = a_n + g_n + (u * w - v * v * t) * inv_r - two_om * v * s - om2_r_c * s
+    out[4] = a_e + g_e + (u * v * t + v * w) * inv_r + two_om * (w * c + u * s)
+    out[5] = a_d + g_d - (u * u + v * v) * inv_r - two_om * v * c - om2_r_c * c
+    # attitude
+    rho_n = v * inv_r + om * c
+    rho_e = -u * inv_r
+    rho_d = -v * (s / c) * inv_r - om * s
+    wx = p - (c00 * rho_n + c01 * rho_e + c02 * rho_d)
+    wy = q - (c10 * rho_n + c11 * rho_e + c12 * rho_d)
+    wz = rr - (c20 * rho_n + c21 * rho_e + c22 * rho_d)
+    out[6] = 0.5 * (-e1 * wx - e2 * wy - e3 * wz)
+    out[7] = 0.5 * (e0 * wx - e3 * wy + e2 * wz)
+    out[8] = 0.5 * (e3 * wx + e0 * wy - e1 * wz)
+    out[9] = 0.5 * (-e2 * wx + e1 * wy + e0 * wz)
+    # rotation: I w' = M - w x (I w) by the adjugate
+    hx = inertia[0] * p + inertia[1] * q + inertia[2] * rr
+    hy = inertia[3] * p + inertia[4] * q + inertia[5] * rr
+    hz = inertia[6] * p + inertia[7] * q + inertia[8] * rr
+    bx = mx - (q * hz - rr * hy)
+    by = my - (rr * hx - p * hz)
+    bz = mz - (p * hy - q * hx)
+    inv_det = inertia[18]
+    out[10] = (inertia[9] * bx + inertia[10] * by + inertia[11] * bz) * inv_det
+    out[11] = (inertia[12] * bx + inertia[13] * by + inertia[14] * bz) * inv_det
+    out[12] = (inertia[15] * bx + inertia[16] * by + inertia[17] * bz) * inv_det
+
+
+@njit
+def stage(
+    y: np.ndarray, env: np.ndarray, radius_m: float, pressure_scale: float, normals: np.ndarray,
+    load_matrix: np.ndarray, cg: np.ndarray, mass_kg: float, inertia: np.ndarray,
+    planet: np.ndarray, flow: np.ndarray, loads: np.ndarray, out: np.ndarray,
+) -> None:
+    """dy/dt at `y` on the current panels and mass (an RK4 stage), into `out`; `flow` and
+    `loads` are work arrays (left holding this evaluation's)."""
+    flow_state(y, env, radius_m, pressure_scale, True, flow)
+    force_moment(normals, load_matrix, flow, cg, loads)
+    derivative(y, flow, loads, mass_kg, inertia, planet, out)
+
+
+@njit
+def renormalize(y: np.ndarray) -> bool:
+    """Divide the attitude quaternion y[6:10] by its norm; False (y untouched) if the norm is
+    not a positive finite number."""
+    n = math.sqrt(y[6] * y[6] + y[7] * y[7] + y[8] * y[8] + y[9] * y[9])
+    if not (n > 0.0 and math.isfinite(n)):
+        return False
+    for i in range(6, 10):
+        y[i] = y[i] / n
+    return True
+
+
+@njit
+def rk4_step(
+    y0: np.ndarray, k1: np.ndarray, h: float, env: np.ndarray, radius_m: float,
+    pressure_scale: float, normals: np.ndarray, load_matrix: np.ndarray, cg: np.ndarray,
+    mass_kg: float, inertia: np.ndarray, planet: np.ndarray, out: np.ndarray,
+) -> bool:
+    """One RK4 step of the unactuated Modified Newtonian vehicle from `y0` (whose derivative
+    `k1` is given) over `h` s, into `out`, quaternion renormalised: `integrator.rk4_step`
+    with the loop's stages. False if the quaternion could not be renormalised (`out` then
+    holds the step before it)."""
+    n = y0.shape[0]
+    half = 0.5 * h
+    flow = np.empty(FLOW_SIZE)
+    loads = np.empty(6)
+    k2 = np.empty(n)
+    k3 = np.empty(n)
+    k4 = np.empty(n)
+    yt = np.empty(n)
+    for i in range(n):
+        yt[i] = y0[i] + half * k1[i]
+    stage(yt, env, radius_m, pressure_scale, normals, load_matrix, cg, mass_kg, inertia, planet,
+          flow, loads, k2)
+    for i in range(n):
+        yt[i] = y0[i] + half * k2[i]
+    stage(yt, env, radius_m, pressure_scale, normals, load_matrix, cg, mass_kg, inertia, planet,
+          flow, loads, k3)
+    for i in range(n):
+        yt[i] = y0[i] + h * k3[i]
+    stage(yt, env, radius_m, pressure_scale, normals, load_matrix, cg, mass_kg, inertia, planet,
+          flow, loads, k4)
+    sixth = h / 6.0
+    for i in range(n):
+        out[i] = y0[i] + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
+    return renormalize(out)
+
+
+@njit
+def rib_loads(
+    normals: np.ndarray, load_matrix: np.ndarray, first: int, flow: np.ndarray,
+    panel_rib_normal: np.ndarray, load_index: np.ndarray, split: bool, out: np.ndarray,
+) -> None:
+    """Rib-node loads (n_rib, n_node), N, from the skirt panels (`first` on), into `out`.
+
+    `aero.NewtonianPanels.tail_panel_forces` then `load_transfer.rib_node_loads`: each skirt
+    panel's force along its rib's normal `panel_rib_normal` (ns, 3), added to the node
+    `load_index` (ns,) names (flat index); `split` halves each row between its two nodes.
+    """
+    out[:] = 0.0
+    vx, vy, vz = flow[9], flow[10], flow[11]
+    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+    flat = out.reshape(-1)
+    if speed > 0.0:
+        hx, hy, hz = vx / speed, vy / speed, vz / speed
+        k = -flow[CP_MAX] * flow[Q] * 0.5
+        for i in range(load_index.shape[0]):
+            p = first + i
+            s = hx * normals[0, p] + hy * normals[1, p] + hz * normals[2, p]
+            s = max(s, 0.0)
+            s = s * s * k
+            fx = load_matrix[0, p] * s
+            fy = load_matrix[1, p] * s
+            fz = load_matrix[2, p] * s
+            flat[load_index[i]] += fx * panel_rib_normal[i, 0] + fy * panel_rib_normal[i, 1] + (
+                fz * panel_rib_normal[i, 2])
+    if split:
+        n_node = out.shape[1]
+        for j in range(out.shape[0]):
+            for kk in range(n_node):
+                upper = out[j, kk + 1] if kk + 1 < n_node else 0.0
+                out[j, kk] = 0.5 * out[j, kk] + 0.5 * upper
+
+
+@njit
+def deform_skirt(
+    rib_basis: np.ndarray, rib_x: np.ndarray, deflection: np.ndarray, hinge: np.ndarray,
+    interp_rib: np.ndarray, interp_weight: np.ndarray, skirt: np.ndarray,
+) -> None:
+    """The deformed skirt vertices (n_az * n_node, 3), m, into `skirt`: `mesh.deform_skirt`.
+
+    Node k of rib j: hinge_j + x_k (cos b d_j + sin b n_j), b = h_j + atan2(delta_jk, x_k);
+    azimuth a interpolates its two ribs `interp_rib[a]` with `interp_weight[a]` (a row of
+    `mesh.skirt_interp`'s at most two non-zeros).
+    """
+    n_rib, n_node = deflection.shape
+    nodes = np.empty((n_rib, n_node, 3))
+    for j in range(n_rib):
+        for k in range(n_node):
+            beta = math.atan2(deflection[j, k], rib_x[k]) + hinge[j]
+            a = rib_x[k] * math.cos(beta)
+            b = rib_x[k] * math.sin(beta)
+            for c in range(3):
+                nodes[j, k, c] = rib_basis[j, 0, c] + a * rib_basis[j, 1, c] + b * rib_basis[j, 2, c]
+    for az in range(interp_rib.shape[0]):
+        ra, rb = interp_rib[az, 0], interp_rib[az, 1]
+        wa, wb = interp_weight[az, 0], interp_weight[az, 1]
+        for k in range(n_node):
+            row = az * n_node + k
+            for c in range(3):
+                skirt[row, c] = wa * nodes[ra, k, c] + wb * nodes[rb, k, c]
+
+
+@njit
+def update_tail(
+    vertices: np.ndarray, triangles: np.ndarray, first: int, normals: np.ndarray,
+    load_matrix: np.ndarray,
+) -> None:
+    """Panels `first` on from the skirt vertex block (nv_tail, 3) and their local `triangles`
+    (n_tail, 3): unit normals and 2 A n, c x 2 A n in place (`NewtonianPanels.update_tail`)."""
+    for i in range(triangles.shape[0]):
+        p = first + i
+        a, b, c = triangles[i, 0], triangles[i, 1], triangles[i, 2]
+        e1x = vertices[b, 0] - vertices[a, 0]
+        e1y = vertices[b, 1] - vertices[a, 1]
+        e1z = vertices[b, 2] - vertices[a, 2]
+        e2x = vertices[c, 0] - vertices[a, 0]
+        e2y = vertices[c, 1] - vertices[a, 1]
+        e2z = vertices[c, 2] - vertices[a, 2]
+        nx = e1y * e2z - e1z * e2y
+        ny = e1z * e2x - e1x * e2z
+        nz = e1x * e2y - e1y * e2x
+        norm = max(math.sqrt(nx * nx + ny * ny + nz * nz), TINY)
+        normals[0, p] = nx / norm
+        normals[1, p] = ny / norm
+        normals[2, p] = nz / norm
+        cx = (vertices[a, 0] + vertices[b, 0] + vertices[c, 0]) / 3.0
+        cy = (vertices[a, 1] + vertices[b, 1] + vertices[c, 1]) / 3.0
+        cz = (vertices[a, 2] + vertices[b, 2] + vertices[c, 2]) / 3.0
+        load_matrix[0, p] = nx
+        load_matrix[1, p] = ny
+        load_matrix[2, p] = nz
+        load_matrix[3, p] = cy * nz - cz * ny
+        load_matrix[4, p] = cz * nx - cx * nz
+        load_matrix[5, p] = cx * ny - cy * nx
+
+
+@njit
+def mass_properties(
+    node_mass: np.ndarray, positions: np.ndarray, total_mass_kg: float, rigid_mass_kg: float,
+    rigid_cg: np.ndarray, rigid_inertia: np.ndarray, cg: np.ndarray, inertia: np.ndarray,
+) -> None:
+    """CG (3,) and inertia about it (3, 3) with point masses `node_mass` (n,) at `positions`
+    (n, 3) on a rigid part (`mass.mass_properties`: the parallel axis theorem), into `cg` and
+    `inertia`."""
+    sx = sy = sz = 0.0
+    for i in range(node_mass.shape[0]):
+        sx += node_mass[i] * positions[i, 0]
+        sy += node_mass[i] * positions[i, 1]
+        sz += node_mass[i] * positions[i, 2]
+    cx = (rigid_mass_kg * rigid_cg[0] + sx) / total_mass_kg
+    cy = (rigid_mass_kg * rigid_cg[1] + sy) / total_mass_kg
+    cz = (rigid_mass_kg * rigid_cg[2] + sz) / total_mass_kg
+    cg[0], cg[1], cg[2] = cx, cy, cz
+    n = np.zeros((3, 3))
+    for i in range(node_mass.shape[0]):
+        d0 = positions[i, 0] - cx
+        d1 = positions[i, 1] - cy
+        d2 = positions[i, 2] - cz
+        m = node_mass[i]
+        n[0, 0] += d0 * m * d0
+        n[0, 1] += d0 * m * d1
+        n[0, 2] += d0 * m * d2
+        n[1, 1] += d1 * m * d1
+        n[1, 2] += d1 * m * d2
+        n[2, 2] += d2 * m * d2
+    n[1, 0], n[2, 0], n[2, 1] = n[0, 1], n[0, 2], n[1, 2]
+    tn = n[0, 0] + n[1, 1] + n[2, 2]
+    d = (rigid_cg[0] - cx, rigid_cg[1] - cy, rigid_cg[2] - cz)
+    o = np.empty((3, 3))
+    for a in range(3):
+        for b in range(3):
+            o[a, b] = d[a] * rigid_mass_kg * d[b]
+    to = o[0, 0] + o[1, 1] + o[2, 2]
+    for a in range(3):
+        for b in range(3):
+            inertia[a, b] = rigid_inertia[a, b] - o[a, b] - n[a, b]
+        inertia[a, a] = rigid_inertia[a, a] + (to - o[a, a]) + (tn - n[a, a])
+
+
+@njit
+def inertia_terms(inertia: np.ndarray) -> np.ndarray:
+    """(19,) `eom.inertia_terms` of a (3, 3) inertia: entries, adjugate, 1 / det (-1 when
+    det <= 0, which the caller reports)."""
+    i00, i01, i02 = inertia[0, 0], inertia[0, 1], inertia[0, 2]
+    i10, i11, i12 = inertia[1, 0], inertia[1, 1], inertia[1, 2]
+    i20, i21, i22 = inertia[2, 0], inertia[2, 1], inertia[2, 2]
+    out = np.empty(19)
+    out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7], out[8] = (
+        i00, i01, i02, i10, i11, i12, i20, i21, i22)
+    a00 = i11 * i22 - i12 * i21
+    a01 = i02 * i21 - i01 * i22
+    a02 = i01 * i12 - i02 * i11
+    a10 = i12 * i20 - i10 * i22
+    a11 = i00 * i22 - i02 * i20
+    a12 = i02 * i10 - i00 * i12
+    a20 = i10 * i21 - i11 * i20
+    a21 = i01 * i20 - i00 * i21
+    a22 = i00 * i11 - i01 * i10
+    out[9], out[10], out[11], out[12], out[13], out[14], out[15], out[16], out[17] = (
+        a00, a01, a02, a10, a11, a12, a20, a21, a22)
+    det = i00 * a00 + i01 * a10 + i02 * a20
+    out[18] = 1.0 / det if det > 0.0 else -1.0  # -1: not positive definite (callers check)
+    return out
+
+
+def warm_up() -> None:
+    """Compile (first run after an install) or load every kernel with the argument types the
+    coupling loop passes; says so once on stderr when it compiled."""
+    with announce_compilation("the numba kernel (entry_dynamics.kernel)"):
+        y = np.zeros(13)
+        y[0], y[6] = 3.5e6, 1.0
+        env = np.ones(ENV_SIZE)
+        planet = np.ones(4)
+        flow = np.zeros(FLOW_SIZE)
+        loads = np.zeros(6)
+        normals = np.zeros((3, 2))
+        load_matrix = np.zeros((6, 2))
+        cg = np.zeros(3)
+        terms = np.ones(19)
+        out = np.zeros(13)
+        flow_state(y, env, 0.0, 1.0, True, flow)
+        force_moment(normals, load_matrix, flow, cg, loads)
+        derivative(y, flow, loads, 1.0, terms, planet, out)
+        rk4_step(y, out, 0.1, env, 0.0, 1.0, normals, load_matrix, cg, 1.0, terms, planet, np.zeros(13))
+        grid = np.zeros((1, 2))
+        rib_loads(normals, load_matrix, 0, flow, np.zeros((2, 3)), np.zeros(2, dtype=np.int64), True, grid)
+        deform_skirt(np.zeros((1, 3, 3)), np.ones(2), grid, np.zeros(1), np.zeros((1, 2), dtype=np.int64),
+                     np.zeros((1, 2)), np.zeros((2, 3)))
+        update_tail(np.zeros((3, 3)), np.zeros((1, 3), dtype=np.int64), 1, normals, load_matrix)
+        inertia = np.eye(3)
+        mass_properties(np.ones(2), np.zeros((2, 3)), 3.0, 1.0, cg, np.eye(3), np.zeros(3), inertia)
+        inertia_terms(inertia)

@@ -1,0 +1,330 @@
+"""The compiled kernels (entry_dynamics.kernel) against the readable numpy functions.
+
+Per evaluation they must agree to 1e-12 relative (to the size of the quantity: a vector's
+largest component, so a component that cancels to nothing is not divided by itself), and a
+whole coupled entry's summary to 1e-9. The numpy references are the functions the rest of the
+suite checks against closed forms and published numbers.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import pytest
+from atmosphere.sample import AtmosphereSample
+from entry_dynamics import jit, kernel
+from entry_dynamics import state as st
+from entry_dynamics.aero import NewtonianPanels, cp_max_rayleigh, newtonian_loads, panel_geometry
+from entry_dynamics.coupling import CouplingLoop
+from entry_dynamics.eom import derivatives, inertia_terms
+from entry_dynamics.geometry import SphereConeGeometry
+from entry_dynamics.integrator import rk4_step
+from entry_dynamics.jit import DISPATCHERS, choose_cache_dir, user_cache_dir
+from entry_dynamics.load_transfer import rib_node_loads
+from entry_dynamics.mass import MassModel, mass_properties
+from entry_dynamics.mesh import SurfaceMesh, build_mesh, deform_skirt, rib_node_positions, turned_rib_normals
+from entry_dynamics.planet import MARS_J2, Planet
+from entry_dynamics.quaternion import dcm_ned_to_body, from_euler_321
+from entry_dynamics.transport import DirectTransport
+
+Array = npt.NDArray[np.float64]
+REL = 1e-12
+MARS = Planet(j2=MARS_J2)
+
+
+def close(got: npt.ArrayLike, want: npt.ArrayLike, rel: float = REL) -> None:
+    """|got - want| <= rel * max|want| (the quantity's own scale)."""
+    g, w = np.asarray(got, dtype=float), np.asarray(want, dtype=float)
+    assert g.shape == w.shape
+    scale = float(np.abs(w).max()) if w.size else 0.0
+    assert float(np.abs(g - w).max(initial=0.0)) <= rel * scale, (g, w)
+
+
+@pytest.fixture(scope="module")
+def mesh() -> SurfaceMesh:
+    return build_mesh(SphereConeGeometry(16.0, 4.5, 1.125, 70.0, 12, 6, 8))
+
+
+def _env(
+    altitude_m: float = 40_000.0, wind: tuple[float, float, float] = (0.0, 0.0, 0.0)
+) -> AtmosphereSample:
+    return AtmosphereSample(
+        altitude_m=altitude_m, density_kg_m3=3e-3, pressure_pa=50.0, temperature_k=180.0,
+        speed_of_sound_mps=math.sqrt(1.29 * 191.0 * 180.0), gamma=1.29, gas_constant_j_kgk=191.0,
+        viscosity_pa_s=1e-5, density_scale_height_m=9_000.0, temperature_lapse_rate_k_m=-1.5e-3,
+        wind_north_mps=wind[0], wind_east_mps=wind[1], wind_down_mps=wind[2],
+    )
+
+
+def _state(rng: np.random.Generator, altitude_m: float = 40_000.0) -> Array:
+    y = np.zeros(st.STATE_SIZE)
+    y[st.R] = MARS.radius_m + altitude_m
+    y[st.LAT], y[st.LON] = rng.uniform(-1.2, 1.2), rng.uniform(-3.0, 3.0)
+    y[st.U : st.W + 1] = rng.normal(0.0, 3000.0, 3)
+    y[st.QUATERNION] = from_euler_321(*rng.uniform(-0.6, 0.6, 3))
+    y[st.BODY_RATES] = rng.normal(0.0, 0.05, 3)
+    return y
+
+
+def _flow(y: Array, env: AtmosphereSample, scale: float = 1.0, newtonian: bool = True) -> Array:
+    out = np.empty(kernel.FLOW_SIZE)
+    kernel.flow_state(y, kernel.env_array(env), MARS.radius_m, scale, newtonian, out)
+    return out
+
+
+def _deflection(mesh: SurfaceMesh, seed: int, scale: float = 0.2) -> Array:
+    d = np.random.default_rng(seed).normal(0.0, scale, (mesh.n_rib, mesh.n_node))
+    d[:, 0] = 0.0
+    return d
+
+
+@pytest.mark.parametrize("mach", [0.0, 5e-4, 0.3, 0.999, 1.0, 1.001, 2.5, 12.0, 40.0])
+def test_cp_max_is_rayleigh_and_the_isentropic_limit(mach: float) -> None:
+    close(kernel.cp_max_rayleigh(mach, 1.29), cp_max_rayleigh(mach, 1.29))
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_flow_state_is_the_held_freestream_seen_from_the_body(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    wind = tuple(rng.normal(0.0, 30.0, 3))
+    env = _env(wind=wind)  # type: ignore[arg-type]
+    y = _state(rng, altitude_m=40_000.0 + rng.uniform(-300.0, 300.0))
+    f = _flow(y, env, scale=1.02)
+    density, sound = env.held_density_sound(y[st.R] - MARS.radius_m)
+    c = dcm_ned_to_body(y[st.QUATERNION])
+    v_body = c @ (y[st.U : st.W + 1] - np.array(wind))
+    speed = float(np.linalg.norm(v_body))
+    close(f[:9], c.reshape(-1))
+    close(f[9:12], v_body)
+    close(f[kernel.SPEED], speed)
+    close(f[kernel.DENSITY], density)
+    close(f[kernel.Q], 0.5 * density * speed**2)
+    close(f[kernel.MACH], speed / sound)
+    close(f[kernel.CP_MAX], 1.02 * cp_max_rayleigh(speed / sound, env.gamma))
+    assert _flow(y, env, newtonian=False)[kernel.CP_MAX] == 0.0
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_force_moment_is_newtonian_loads_on_a_deformed_mesh(mesh: SurfaceMesh, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    vertices = np.array(mesh.vertices_m)
+    vertices[mesh.skirt_vertex_start :] = deform_skirt(mesh, _deflection(mesh, seed))
+    panels = panel_geometry(vertices, mesh.triangles)
+    packed = NewtonianPanels(panels)
+    flow = _flow(_state(rng), _env())
+    cg = rng.normal(0.0, 1.0, 3)
+    out = np.empty(6)
+    kernel.force_moment(packed.normals, packed.load_matrix, flow, cg, out)
+    want = newtonian_loads(panels, flow[9:12], flow[kernel.Q], flow[kernel.CP_MAX], cg)
+    close(out[:3], want.force_body_n)
+    close(out[3:], want.moment_body_nm)
+    flow[9:12] = 0.0  # no speed, no load
+    kernel.force_moment(packed.normals, packed.load_matrix, flow, cg, out)
+    assert not out.any()
+
+
+def test_derivative_is_the_6dof_equations_of_motion() -> None:
+    rng = np.random.default_rng(11)
+    for planet in (MARS, Planet(j2=0.0)):
+        for _ in range(5):
+            y = _state(rng)
+            a = rng.normal(0.0, 1.0, (3, 3))
+            inertia = a @ a.T + 3.0 * np.eye(3)
+            loads = rng.normal(0.0, 1e5, 6)
+            flow = _flow(y, _env())
+            out = np.empty(13)
+            kernel.derivative(y, flow, loads, 5e4, np.array(inertia_terms(inertia)),
+                              kernel.planet_array(planet), out)
+            want = derivatives(y, loads[:3], loads[3:], 5e4, inertia, planet)
+            for part in (slice(0, 3), slice(3, 6), slice(6, 10), slice(10, 13)):
+                close(out[part], want[part])
+
+
+def test_inertia_terms_and_mass_properties_are_the_parallel_axis_sums(mesh: SurfaceMesh) -> None:
+    rng = np.random.default_rng(3)
+    model = MassModel(
+        total_mass_kg=5e4, rigid_cg_body_m=np.array([-1.9, 0.01, -0.02]),
+        rigid_inertia_kgm2=np.diag([9e5, 6e5, 6.1e5]) + 1e3,
+        rib_node_mass_kg=rng.uniform(1.0, 20.0, (mesh.n_rib, mesh.n_node)),
+    )
+    vertices = np.array(mesh.vertices_m)
+    vertices[mesh.skirt_vertex_start :] = deform_skirt(mesh, _deflection(mesh, 4))
+    positions = rib_node_positions(mesh, vertices)
+    want = mass_properties(model, positions)
+    cg, inertia = np.empty(3), np.empty((3, 3))
+    kernel.mass_properties(np.array(model.rib_node_mass_kg).reshape(-1), np.array(positions).reshape(-1, 3),
+                           model.total_mass_kg, model.rigid_mass_kg, np.array(model.rigid_cg_body_m),
+                           np.array(model.rigid_inertia_kgm2), cg, inertia)
+    close(cg, want.cg_body_m)
+    close(inertia, want.inertia_kgm2)
+    close(kernel.inertia_terms(inertia), inertia_terms(want.inertia_kgm2))
+    assert kernel.inertia_terms(-np.eye(3))[18] == -1.0  # not positive definite: flagged
+
+
+@pytest.mark.parametrize("hinge", [False, True])
+def test_deform_and_update_tail_are_the_deformed_mesh_geometry(mesh: SurfaceMesh, hinge: bool) -> None:
+    deflection = _deflection(mesh, 8)
+    angles = np.random.default_rng(8).uniform(-0.1, 0.1, mesh.n_rib) if hinge else None
+    want = deform_skirt(mesh, deflection, angles)
+    loop_like = _kernel_arrays(mesh)
+    skirt = np.empty_like(want)
+    kernel.deform_skirt(np.array(mesh.rib_basis_m), np.array(mesh.rib_x_m), deflection,
+                        np.zeros(mesh.n_rib) if angles is None else angles, *loop_like, skirt)
+    close(skirt, want)
+    first = mesh.n_triangles - mesh.n_skirt_triangles
+    packed = NewtonianPanels(panel_geometry(mesh.vertices_m, mesh.triangles))
+    tail = np.array(mesh.triangles[first:] - mesh.skirt_vertex_start, dtype=np.int64)
+    kernel.update_tail(skirt, tail, first, packed.normals, packed.load_matrix)
+    vertices = np.array(mesh.vertices_m)
+    vertices[mesh.skirt_vertex_start :] = want
+    reference = NewtonianPanels(panel_geometry(vertices, mesh.triangles))
+    close(packed.normals, reference.normals)
+    close(packed.load_matrix[:3], reference.load_matrix[:3])
+    close(packed.load_matrix[3:], reference.load_matrix[3:])
+
+
+def _kernel_arrays(mesh: SurfaceMesh) -> tuple[Array, Array]:
+    interp = np.asarray(mesh.skirt_interp)
+    ribs = np.zeros((interp.shape[0], 2), dtype=np.int64)
+    weights = np.zeros((interp.shape[0], 2))
+    for az, row in enumerate(interp):
+        nz = np.flatnonzero(row)
+        ribs[az, : nz.size], weights[az, : nz.size] = nz, row[nz]
+    return ribs, weights
+
+
+@pytest.mark.parametrize(("rule", "turned"), [("outer_node", False), ("split", False), ("outer_node", True)])
+def test_rib_loads_are_the_panel_forces_transferred(mesh: SurfaceMesh, rule: str, turned: bool) -> None:
+    rng = np.random.default_rng(5)
+    panels = panel_geometry(mesh.vertices_m, mesh.triangles)
+    packed = NewtonianPanels(panels)
+    y = _state(rng)
+    flow = _flow(y, _env())
+    want_forces = newtonian_loads(panels, flow[9:12], flow[kernel.Q], flow[kernel.CP_MAX], np.zeros(3),
+                                  need_panel_forces=True).panel_force_n
+    rib_normal = turned_rib_normals(mesh, rng.uniform(-0.2, 0.2, mesh.n_rib)) if turned else None
+    want = rib_node_loads(mesh, want_forces, rule, rib_normal)  # type: ignore[arg-type]
+    normal = np.array(mesh.skirt_panel_rib_normal if rib_normal is None
+                      else rib_normal[mesh.panel_rib[mesh.skirt_panels]])
+    out = np.empty((mesh.n_rib, mesh.n_node))
+    first = mesh.n_triangles - mesh.n_skirt_triangles
+    kernel.rib_loads(packed.normals, packed.load_matrix, first, flow, normal,
+                     np.array(mesh.skirt_load_index, dtype=np.int64), rule == "split", out)
+    close(out, want)
+
+
+def test_rk4_step_is_the_integrator_with_the_loops_stages(mesh: SurfaceMesh) -> None:
+    rng = np.random.default_rng(21)
+    panels = panel_geometry(mesh.vertices_m, mesh.triangles)
+    packed = NewtonianPanels(panels)
+    env = _env()
+    cg, mass = np.array([-2.0, 0.0, 0.01]), 5e4
+    inertia = np.diag([9e5, 6e5, 6.1e5])
+    terms = np.array(inertia_terms(inertia))
+
+    def rhs(_t: float, yy: Array) -> Array:  # the numpy reference of one stage
+        density, sound = env.held_density_sound(yy[st.R] - MARS.radius_m)
+        v = dcm_ned_to_body(yy[st.QUATERNION]) @ yy[st.U : st.W + 1]
+        speed = float(np.linalg.norm(v))
+        cp_max = cp_max_rayleigh(speed / sound, env.gamma)
+        loads = newtonian_loads(panels, v, 0.5 * density * speed**2, cp_max, cg)
+        return derivatives(yy, loads.force_body_n, loads.moment_body_nm, mass, inertia, MARS)
+
+    y = _state(rng)
+    want = rk4_step(rhs, 0.0, y, 0.05)
+    out = np.empty(13)
+    ok = kernel.rk4_step(y, rhs(0.0, y), 0.05, kernel.env_array(env), MARS.radius_m, 1.0, packed.normals,
+                         packed.load_matrix, cg, mass, terms, kernel.planet_array(MARS), out)
+    assert ok
+    for part in (slice(0, 3), slice(3, 6), slice(6, 10), slice(10, 13)):
+        close(out[part], want[part])
+    assert math.isclose(float(np.linalg.norm(out[st.QUATERNION])), 1.0, rel_tol=1e-15)
+    bad = y.copy()
+    bad[st.QUATERNION] = 0.0  # a zero quaternion cannot be renormalised: reported, not divided
+    assert not kernel.rk4_step(bad, np.zeros(13), 0.05, kernel.env_array(env), MARS.radius_m, 1.0,
+                               packed.normals, packed.load_matrix, cg, mass, terms,
+                               kernel.planet_array(MARS), out)
+
+
+def _numbers(value: Any, prefix: str = "") -> dict[str, float]:
+    """Every number of a nested summary, by its path."""
+    if isinstance(value, dict):
+        return {k: v for key, item in value.items() for k, v in _numbers(item, f"{prefix}{key}.").items()}
+    if isinstance(value, list):
+        return {k: v for i, item in enumerate(value) for k, v in _numbers(item, f"{prefix}{i}.").items()}
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return {}
+    return {prefix.rstrip("."): float(value)}
+
+
+def _run(name: str, overrides: list[str], compiled: bool) -> tuple[Any, CouplingLoop]:
+    from entry_mission.build import atmosphere_of, build
+    from entry_sim import missions
+    from entry_sim.runner import summary_of
+
+    built = build(missions.get(name, overrides))
+    solver = built.ribs.deflections if built.ribs is not None else None
+    loop = CouplingLoop(built.vehicle, built.settings, built.y0,
+                        DirectTransport(built.planet, atmosphere_of(built.config), solver, None),
+                        plant=built.plant, compiled=compiled)
+    trajectory = loop.run()
+    return summary_of(built, trajectory), loop
+
+
+@pytest.mark.parametrize(("name", "overrides"), [
+    ("human-cargo", []),
+    ("human-cargo", ["vehicle.ribs.load_transfer=split", "entry.flight_path_angle_deg=-11.5",
+                     "atmosphere.perturbation.sigma=0.05"]),
+])
+def test_a_whole_entry_compiled_matches_the_numpy_reference(name: str, overrides: list[str]) -> None:
+    fast, loop = _run(name, overrides, compiled=True)
+    slow, _ = _run(name, overrides, compiled=False)
+    a, b = _numbers(fast), _numbers(slow)
+    assert a.keys() == b.keys() and fast["final"]["stop_reason"] == slow["final"]["stop_reason"]
+    for key in a:
+        assert a[key] == pytest.approx(b[key], rel=1e-9, abs=1e-300), key
+    # the loop passed the kernels the types the warm-up compiled: one machine-code version each
+    assert all(len(d.signatures) <= 1 for d in DISPATCHERS), [
+        (d.py_func.__name__, d.signatures) for d in DISPATCHERS if len(d.signatures) > 1]
+    assert loop.compiled
+
+
+def test_the_cache_dir_is_numba_cache_dir_or_the_users_cache_when_the_package_is_read_only(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "given"))
+    assert choose_cache_dir(tmp_path) == tmp_path / "given"
+    monkeypatch.delenv("NUMBA_CACHE_DIR")
+    assert choose_cache_dir(tmp_path) is None  # writable: numba's own __pycache__ beside the code
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    # a package directory numba cannot write into (site-packages of a system install); faked,
+    # because root (CI) may write anywhere
+    monkeypatch.setattr(jit, "_writable", lambda folder: False)
+    assert choose_cache_dir(tmp_path) == user_cache_dir() == tmp_path / "cache" / "entry-sim" / "numba"
+    assert os.environ["NUMBA_CACHE_DIR"] == str(user_cache_dir())
+    monkeypatch.delenv("NUMBA_CACHE_DIR")
+
+
+def test_writable_asks_the_folder_or_its_parent(tmp_path: Path) -> None:
+    assert jit._writable(tmp_path / "__pycache__")  # not there yet: its parent decides
+    assert jit._writable(tmp_path)
+
+
+def test_the_first_run_says_once_that_it_compiled_and_a_later_run_loads_the_cache(tmp_path: Path) -> None:
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba"),
+           "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    args = [sys.executable, "-m", "entry_sim.cli", "run", "correlation-2.4m", "--quiet",
+            "--set", "simulation.stop_altitude_m=100000"]
+    first = subprocess.run(args, capture_output=True, text=True, timeout=600, env=env, check=False)
+    assert first.returncode == 0, first.stderr
+    assert first.stderr.count("entry-sim: compiled the numba kernel") == 1, first.stderr
+    assert str(tmp_path / "numba") in first.stderr
+    again = subprocess.run(args, capture_output=True, text=True, timeout=600, env=env, check=False)
+    assert again.returncode == 0 and "compiled" not in again.stderr, again.stderr
