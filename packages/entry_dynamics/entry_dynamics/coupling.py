@@ -29,7 +29,7 @@ import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 from atmosphere.sample import AtmosphereSample
@@ -48,7 +48,6 @@ from entry_dynamics.aero_database import AeroDatabase, database_loads
 from entry_dynamics.controller import Command, Sensors, command_of, report_names_of
 from entry_dynamics.eom import derivatives_of_floats, inertia_terms
 from entry_dynamics.errors import CommandError, NumericalError
-from entry_dynamics.extended_aero import ExtendedAero, ExtendedPanels
 from entry_dynamics.heating import sutton_graves_heat_flux_w_m2
 from entry_dynamics.imu_model import ImuModel
 from entry_dynamics.integrator import _renormalize, rk4_step
@@ -58,6 +57,9 @@ from entry_dynamics.mesh import deform_skirt, rib_node_positions, turned_rib_nor
 from entry_dynamics.quaternion import dcm_components
 from entry_dynamics.trajectory import COLUMNS, StepRecord, Trajectory
 from entry_dynamics.vehicle import RunSettings, Vehicle
+
+if TYPE_CHECKING:  # the extended model (scipy.special) is imported only by runs that use it
+    from entry_dynamics.extended_aero import ExtendedAero, ExtendedPanels
 
 G0_MPS2 = 9.80665
 """Standard gravity used for g-loads (m/s^2)."""
@@ -215,6 +217,8 @@ class CouplingLoop:
         self._extended: ExtendedPanels | None = None
         self._panels: NewtonianPanels | ExtendedPanels
         if extended_aero is not None and aero_database is None:
+            from entry_dynamics.extended_aero import ExtendedPanels
+
             self._panels = self._extended = ExtendedPanels(extended_aero, *panel_args)
         else:
             self._panels = NewtonianPanels(*panel_args)

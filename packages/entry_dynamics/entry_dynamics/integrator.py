@@ -21,7 +21,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.integrate import solve_ivp
 
 from .errors import NumericalError
 from .state import QUATERNION
@@ -161,6 +160,8 @@ def integrate_adaptive(
     Raises:
         NumericalError: if the solver fails (e.g. step size underflow or a non-finite state).
     """
+    from scipy.integrate import solve_ivp  # only the adaptive reference needs scipy.integrate
+
     kwargs: dict[str, Any] = {
         "method": "DOP853",
         "rtol": rtol,
