@@ -26,7 +26,9 @@ bench` could not install it) the two AMAT rows are skipped, not failed. The figu
 written as JSON (`bench/out/targets.json`, or `--json PATH`) to compare runs.
 
 Run: `python bench/targets.py [--repeats 3] [--json PATH]` from the project venv (`make bench`
-runs it first); about 3 minutes on 2 cores, today, before the compiled kernel.
+runs it first). About 3.5 minutes on 2 cores before the compiled kernel (3 min 37 s on
+2026-12-17 at load average 2-4.6), two thirds of it the three ros-processes entries; it shrinks
+as the stepping gets faster.
 """
 
 from __future__ import annotations
