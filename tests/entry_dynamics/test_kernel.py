@@ -253,6 +253,25 @@ def test_rk4_step_is_the_integrator_with_the_loops_stages(mesh: SurfaceMesh) -> 
                                kernel.planet_array(MARS), out)
 
 
+def test_record_row_is_the_numpy_step_record() -> None:
+    from entry_mission.build import atmosphere_of, build
+    from entry_sim import missions
+
+    built = build(missions.get("human-cargo", ["entry.flight_path_angle_deg=-12"]))
+    assert built.ribs is not None
+    transport = DirectTransport(built.planet, atmosphere_of(built.config), built.ribs.deflections, None)
+    loop = CouplingLoop(built.vehicle, built.settings, built.y0, transport)
+    for _ in range(40):  # into the pulse: loads, deflections and angles are all non-zero
+        record = loop.step()
+    assert record is not None and loop._env is not None
+    s = record.y.tolist()
+    flow = loop._flow(s, loop._env, record.y)  # the record's flow and loads, recomputed
+    want, _force = loop._record_row(record.step, record.time_ns, s, flow, loop._loads(flow), loop._env)
+    assert record["max_rib_deflection_m"] > 0 and record["dynamic_pressure_pa"] > 0
+    for i, name in enumerate(record.columns[: kernel.RECORD_SIZE]):
+        assert record.values[i] == pytest.approx(want[i], rel=REL, abs=1e-300), name
+
+
 def _numbers(value: Any, prefix: str = "") -> dict[str, float]:
     """Every number of a nested summary, by its path."""
     if isinstance(value, dict):

@@ -228,6 +228,10 @@ class CouplingLoop:
         if compiled:
             self._setup_kernel(settings)
         self._set_mass(self._node_positions)
+        if compiled and vehicle.rib_count:
+            # the undeformed skirt as the kernels build it, so that every later rebuild of an
+            # undeformed mesh (e.g. an idle rib actuator's) gives the same bits
+            self._deform(self.deflection_m)
         self._entry_altitude_m = float(self.y[st.R]) - settings.planet.radius_m
 
     def _setup_kernel(self, settings: RunSettings) -> None:
@@ -256,6 +260,7 @@ class CouplingLoop:
         self._load_index = np.array(mesh.skirt_load_index, dtype=np.int64)
         self._panel_rib_normal = np.array(mesh.skirt_panel_rib_normal, dtype=np.float64)
         self._rib_basis = np.array(mesh.rib_basis_m, dtype=np.float64)
+        self._node_row = np.array(self._node_index, dtype=np.int64).reshape(-1)
         self._rib_x = np.array(mesh.rib_x_m, dtype=np.float64)
         # each azimuth of the skirt interpolates at most two ribs: their indices and weights
         interp = np.asarray(mesh.skirt_interp, dtype=np.float64)
@@ -405,6 +410,11 @@ class CouplingLoop:
         if self.actuators is not None and self.actuators.plant.ribs is not None:
             hinge = self.actuators.hinge_rad.copy()
             self._mesh_hinge = hinge
+        if self.compiled and self._kernel_panels and not (
+            self.actuators is not None and self.actuators.changes_mass
+        ):
+            self._deform_compiled(deflection, hinge)
+            return
         if self.compiled:
             defl = np.array(deflection, dtype=np.float64)  # writable, contiguous: one kernel type
             if defl.shape != self._rib_loads_arr.shape or not np.isfinite(defl).all():
@@ -424,6 +434,33 @@ class CouplingLoop:
         self._skirt_vertices = skirt
         self._node_positions = skirt[self._node_index]
         self._set_mass(self._node_positions)
+
+    def _deform_compiled(self, deflection: np.ndarray, hinge: np.ndarray | None) -> None:
+        """`_deform` of the Modified Newtonian vehicle without mass-moving actuators: one kernel."""
+        defl = np.array(deflection, dtype=np.float64)  # writable, contiguous: one kernel type
+        if defl.shape != self._rib_loads_arr.shape:
+            deform_skirt(self.vehicle.mesh, defl, hinge)  # raises GeometryError naming the shape
+        skirt = np.empty_like(self._skirt_arr)
+        positions = np.empty((self._node_row.shape[0], 3))
+        cg, inertia = np.empty(3), np.empty((3, 3))
+        node_mass, total, rigid, rigid_cg, rigid_inertia = self._mass_arrays
+        terms = kernel.deform_and_mass(
+            self._rib_basis, self._rib_x, defl, self._zero_hinge if hinge is None else hinge,
+            self._interp_rib, self._interp_weight, self._tail_triangles, self._panels.first,
+            self._normals, self._load_matrix, self._node_row, node_mass, total, rigid, rigid_cg,
+            rigid_inertia, skirt, positions, cg, inertia,
+        )
+        if terms.size == 0:
+            deform_skirt(self.vehicle.mesh, defl, hinge)  # raises NumericalError (not finite)
+        if not terms[18] > 0.0:
+            inertia_terms(inertia)  # raises, naming the determinant
+        self._skirt_vertices = skirt
+        self._node_positions = positions.reshape((*self._node_index.shape, 3))
+        self._mass = MassProperties(mass_kg=total, cg_body_m=cg, inertia_kgm2=inertia)
+        cx, cy, cz = cg.tolist()
+        self._cg = (cx, cy, cz)
+        self._cg_arr = cg
+        self._inertia_arr = terms
 
     # --- the step ----------------------------------------------------------------------------
     def step(self) -> StepRecord | None:
@@ -535,7 +572,12 @@ class CouplingLoop:
                     return first
                 return self._actuated_stage(yy, env, _t, t0)
 
-        self.y = rk4_step(rhs, t0, y, self.settings.dt_ns * 1e-9)
+        if self.compiled:  # renormalised as the fused kernel does (bit-identical when idle)
+            self.y = rk4_step(rhs, t0, y, self.settings.dt_ns * 1e-9, quaternion_slice=None)
+            if not kernel.renormalize(self.y):
+                _renormalize(self.y, st.QUATERNION)  # raises NumericalError naming the norm
+        else:
+            self.y = rk4_step(rhs, t0, y, self.settings.dt_ns * 1e-9)
         if act is not None:
             act.advance()
         self.step_index = k + 1
@@ -642,6 +684,51 @@ class CouplingLoop:
         loads_n: np.ndarray,
     ) -> StepRecord:
         """The step's record; its row is written in `COLUMNS` order (checked by the tests)."""
+        speed_air, q_pa = flow[4], flow[6]
+        fx, fy, fz, mx, my, mz = aero
+        total_mass = self._total_mass_kg
+        deflection = self.deflection_m
+        if self.compiled and speed_air > 0.0 and math.isfinite(speed_air) and q_pa > 0.0:
+            geom = self.vehicle.geometry
+            row = np.empty(kernel.RECORD_SIZE)
+            kernel.record_row(
+                time_ns * 1e-9, k, y, self._flow_arr, np.array(aero), np.array(self._chute[:3]),
+                total_mass, geom.reference_area_m2, geom.reference_length_m,
+                self.settings.nose_radius_m, self.settings.sutton_graves_k,
+                np.array(deflection, dtype=np.float64), self._cg[0], bool(env.extrapolated),
+                self._radius_m, row,
+            )
+            if self.actuators is not None:
+                px, py, pz = self._chute[:3]
+                fx, fy, fz = fx + px, fy + py, fz + pz
+        else:
+            row, (fx, fy, fz) = self._record_row(k, time_ns, s, flow, aero, env)
+        if self.actuators is not None:
+            px, py, pz = self._chute[:3]
+            extra = self.actuators.values(
+                total_mass, self._cg, time_ns * 1e-9, math.sqrt(px * px + py * py + pz * pz)
+            )
+            row = np.concatenate([row, extra])
+        if self._timing is not None:
+            row = np.concatenate([row, self._timing()])
+        force = np.array([fx, fy, fz])
+        return StepRecord(
+            step=k,
+            time_ns=time_ns,
+            values=row,
+            y=y.copy(),
+            force_body_n=force,
+            moment_body_nm=np.array([mx, my, mz]),
+            specific_force_body_mps2=force / total_mass,
+            deflection_m=deflection.copy(),
+            loads_n=np.asarray(loads_n, dtype=float).copy(),
+            columns=self.columns,
+        )
+
+    def _record_row(
+        self, k: int, time_ns: int, s: list[float], flow: Flow, aero: Loads6, env: AtmosphereSample
+    ) -> tuple[np.ndarray, tuple[float, float, float]]:
+        """The numpy reference of `kernel.record_row`: (the row, the sensed force in N)."""
         geom = self.vehicle.geometry
         total_mass = self._total_mass_kg
         _c, vx, vy, vz, speed_air, density, q_pa, mach, _cp = flow
@@ -697,28 +784,7 @@ class CouplingLoop:
                 float(k),  # step
             ]
         )
-        if self.actuators is not None:
-            px, py, pz = self._chute[:3]
-            extra = self.actuators.values(
-                total_mass, self._cg, time_ns * 1e-9, math.sqrt(px * px + py * py + pz * pz)
-            )
-            row = np.concatenate([row, extra])
-        if self._timing is not None:
-            row = np.concatenate([row, self._timing()])
-        force = np.array([fx, fy, fz])
-        return StepRecord(
-            step=k,
-            time_ns=time_ns,
-            values=row,
-            y=y.copy(),
-            force_body_n=force,
-            moment_body_nm=np.array([mx, my, mz]),
-            specific_force_body_mps2=force / total_mass,
-            deflection_m=deflection.copy(),
-            loads_n=np.asarray(loads_n, dtype=float).copy(),
-            columns=self.columns,
-        )
-
+        return row, (fx, fy, fz)
 
 def _check_finite(values: np.ndarray, step: int, quantity: str) -> None:
     """NumericalError naming the step, the quantity and where: the state component by name,

@@ -438,6 +438,99 @@ def inertia_terms(inertia: np.ndarray) -> np.ndarray:
     return out
 
 
+@njit
+def deform_and_mass(
+    rib_basis: np.ndarray, rib_x: np.ndarray, deflection: np.ndarray, hinge: np.ndarray,
+    interp_rib: np.ndarray, interp_weight: np.ndarray, tail_triangles: np.ndarray, first: int,
+    normals: np.ndarray, load_matrix: np.ndarray, node_row: np.ndarray, node_mass: np.ndarray,
+    total_mass_kg: float, rigid_mass_kg: float, rigid_cg: np.ndarray, rigid_inertia: np.ndarray,
+    skirt: np.ndarray, positions: np.ndarray, cg: np.ndarray, inertia: np.ndarray,
+) -> np.ndarray:
+    """One structural update in one call: :func:`deform_skirt` into `skirt`, :func:`update_tail`
+    of the panels, the rib nodes (skirt rows `node_row`) into `positions` (n, 3), then
+    :func:`mass_properties` and :func:`inertia_terms` (returned; an empty array when a
+    deflection is not finite, with nothing changed)."""
+    for j in range(deflection.shape[0]):
+        for k in range(deflection.shape[1]):
+            if not math.isfinite(deflection[j, k]):
+                return np.empty(0)
+    deform_skirt(rib_basis, rib_x, deflection, hinge, interp_rib, interp_weight, skirt)
+    update_tail(skirt, tail_triangles, first, normals, load_matrix)
+    for i in range(node_row.shape[0]):
+        for c in range(3):
+            positions[i, c] = skirt[node_row[i], c]
+    mass_properties(node_mass, positions, total_mass_kg, rigid_mass_kg, rigid_cg, rigid_inertia, cg, inertia)
+    return inertia_terms(inertia)
+
+
+RECORD_SIZE = 27
+"""Values of :func:`record_row`: `trajectory.COLUMNS` in order."""
+_RAD_TO_DEG = 180.0 / math.pi
+
+
+@njit
+def record_row(
+    time_s: float, step: int, y: np.ndarray, flow: np.ndarray, aero: np.ndarray, chute: np.ndarray,
+    total_mass_kg: float, reference_area_m2: float, reference_length_m: float, nose_radius_m: float,
+    sutton_graves_k: float, deflection: np.ndarray, cg_x_m: float, extrapolated: bool,
+    radius_m: float, out: np.ndarray,
+) -> None:
+    """A step's telemetry row (`trajectory.COLUMNS`) into `out` (RECORD_SIZE,): the coupling
+    loop's `_record` with `aero.aero_coefficient_values` and the Sutton-Graves heat flux (the
+    caller has checked that the air speed and q are positive). `chute` (3,) is the parachute's
+    force, N, added to the sensed acceleration."""
+    fx, fy, fz, mx, my, mz = aero[0], aero[1], aero[2], aero[3], aero[4], aero[5]
+    vx, vy, vz = flow[9], flow[10], flow[11]
+    q_pa, density, mach = flow[Q], flow[DENSITY], flow[MACH]
+    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+    qs = q_pa * reference_area_m2
+    qsl = qs * reference_length_m
+    hx, hy, hz = vx / speed, vy / speed, vz / speed
+    drag = -(fx * hx + fy * hy + fz * hz)
+    lx, ly, lz = hz * hx, hz * hy, hz * hz - 1.0
+    lift_norm = math.sqrt(lx * lx + ly * ly + lz * lz)
+    lift = (fx * lx + fy * ly + fz * lz) / lift_norm if lift_norm > 1e-12 else 0.0
+    r, lat, lon, u, v, w = y[0], y[1], y[2], y[3], y[4], y[5]
+    sx, sy, sz = fx + chute[0], fy + chute[1], fz + chute[2]
+    accel = math.sqrt(sx * sx + sy * sy + sz * sz) / total_mass_kg
+    heat = sutton_graves_k * math.sqrt(density / nose_radius_m) * abs(speed) ** 3
+    max_defl = 0.0
+    tip = 0.0
+    n_rib, n_node = deflection.shape
+    for j in range(n_rib):
+        for kk in range(n_node):
+            max_defl = max(max_defl, abs(deflection[j, kk]))
+        tip += deflection[j, n_node - 1] if n_node else 0.0
+    out[0] = time_s
+    out[1] = r - radius_m
+    out[2] = math.sqrt(u * u + v * v + w * w)
+    out[3] = mach
+    out[4] = q_pa
+    out[5] = heat * 1e-4
+    out[6] = accel / 9.80665
+    out[7] = accel
+    out[8] = drag / qs
+    out[9] = math.atan2(vz, vx) * _RAD_TO_DEG
+    out[10] = max_defl
+    out[11] = lat * _RAD_TO_DEG
+    out[12] = lon * _RAD_TO_DEG
+    out[13] = math.atan2(-w, math.hypot(u, v)) * _RAD_TO_DEG
+    out[14] = math.atan2(v, u) * _RAD_TO_DEG
+    out[15] = lift / qs
+    out[16] = -fx / qs
+    out[17] = -fz / qs
+    out[18] = fy / qs
+    out[19] = my / qsl
+    out[20] = math.asin(max(-1.0, min(1.0, hy))) * _RAD_TO_DEG
+    out[21] = math.acos(max(-1.0, min(1.0, hx))) * _RAD_TO_DEG
+    out[22] = density
+    out[23] = tip / n_rib if n_rib else 0.0
+    out[24] = cg_x_m
+    out[25] = 1.0 if extrapolated else 0.0
+    out[26] = float(step)
+    _ = mx, mz  # the roll and yaw moments are not telemetry columns
+
+
 def warm_up() -> None:
     """Compile (first run after an install) or load every kernel with the argument types the
     coupling loop passes; says so once on stderr when it compiled."""
@@ -457,6 +550,7 @@ def warm_up() -> None:
         force_moment(normals, load_matrix, flow, cg, loads)
         derivative(y, flow, loads, 1.0, terms, planet, out)
         rk4_step(y, out, 0.1, env, 0.0, 1.0, normals, load_matrix, cg, 1.0, terms, planet, np.zeros(13))
+        renormalize(y.copy())
         grid = np.zeros((1, 2))
         rib_loads(normals, load_matrix, 0, flow, np.zeros((2, 3)), np.zeros(2, dtype=np.int64), True, grid)
         deform_skirt(np.zeros((1, 3, 3)), np.ones(2), grid, np.zeros(1), np.zeros((1, 2), dtype=np.int64),
@@ -465,3 +559,9 @@ def warm_up() -> None:
         inertia = np.eye(3)
         mass_properties(np.ones(2), np.zeros((2, 3)), 3.0, 1.0, cg, np.eye(3), np.zeros(3), inertia)
         inertia_terms(inertia)
+        record_row(0.0, 0, y, flow, loads, np.zeros(3), 1.0, 1.0, 1.0, 1.0, 1.0, grid, 0.0, False, 0.0,
+                   np.zeros(RECORD_SIZE))
+        deform_and_mass(np.zeros((1, 3, 3)), np.ones(2), grid, np.zeros(1), np.zeros((1, 2), dtype=np.int64),
+                        np.zeros((1, 2)), np.zeros((1, 3), dtype=np.int64), 1, normals, load_matrix,
+                        np.zeros(2, dtype=np.int64), np.ones(2), 3.0, 1.0, cg, np.eye(3), np.zeros((3, 3)),
+                        np.zeros((2, 3)), np.zeros(3), np.eye(3))
