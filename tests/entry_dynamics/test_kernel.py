@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 import pytest
+from numba.core import types
 from atmosphere.sample import AtmosphereSample
 from entry_dynamics import jit, kernel
 from entry_dynamics import state as st
@@ -303,15 +304,22 @@ def _run(name: str, overrides: list[str], compiled: bool) -> tuple[Any, Coupling
                      "atmosphere.perturbation.sigma=0.05"]),
 ])
 def test_a_whole_entry_compiled_matches_the_numpy_reference(name: str, overrides: list[str]) -> None:
+    kernel.warm_up()
+    before = {d.py_func.__name__: list(d.signatures) for d in DISPATCHERS}
     fast, loop = _run(name, overrides, compiled=True)
     slow, _ = _run(name, overrides, compiled=False)
     a, b = _numbers(fast), _numbers(slow)
     assert a.keys() == b.keys() and fast["final"]["stop_reason"] == slow["final"]["stop_reason"]
     for key in a:
         assert a[key] == pytest.approx(b[key], rel=1e-9, abs=1e-300), key
-    # the loop passed the kernels the types the warm-up compiled: one machine-code version each
-    assert all(len(d.signatures) <= 1 for d in DISPATCHERS), [
-        (d.py_func.__name__, d.signatures) for d in DISPATCHERS if len(d.signatures) > 1]
+    # the loop passed the kernels the types the warm-up compiled: nothing compiled during the
+    # run, one version per kernel for Python callers (a kernel compiled in this process also
+    # holds the literal-typed versions numba specialises for its calls from other kernels)
+    assert {d.py_func.__name__: list(d.signatures) for d in DISPATCHERS} == before
+    called_from_python = {d.py_func.__name__: [s for s in d.signatures
+                                                if not any(isinstance(t, types.Literal) for t in s)]
+                          for d in DISPATCHERS}
+    assert all(len(s) <= 1 for s in called_from_python.values()), called_from_python
     assert loop.compiled
 
 

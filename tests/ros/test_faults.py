@@ -303,12 +303,14 @@ def test_a_malformed_request_during_a_run_aborts_the_stepper_with_the_nodes_reas
 
 
 def _loop(
-    y0: np.ndarray | None = None, solver: Callable[[np.ndarray], np.ndarray] | None = None
+    y0: np.ndarray | None = None, solver: Callable[[np.ndarray], np.ndarray] | None = None,
+    compiled: bool = True,
 ) -> CouplingLoop:
     built = build(_config())
     assert built.ribs is not None
     transport = DirectTransport(built.planet, atmosphere_of(built.config), solver or built.ribs.deflections)
-    return CouplingLoop(built.vehicle, built.settings, built.y0 if y0 is None else y0, transport)
+    return CouplingLoop(built.vehicle, built.settings, built.y0 if y0 is None else y0, transport,
+                        compiled=compiled)
 
 
 def test_a_non_finite_state_names_the_step_and_component() -> None:
@@ -334,21 +336,30 @@ def test_non_finite_deflections_name_the_step_rib_and_node() -> None:
         loop.step()
 
 
-def test_non_finite_loads_name_the_step_rib_and_node(monkeypatch: pytest.MonkeyPatch) -> None:
+@pytest.mark.parametrize("compiled", [True, False])
+def test_non_finite_loads_name_the_step_rib_and_node(monkeypatch: pytest.MonkeyPatch, compiled: bool) -> None:
     import entry_dynamics.coupling as coupling
 
-    real = coupling.rib_node_loads
-
-    def loads(*args: Any) -> np.ndarray:
-        out = np.array(real(*args))
+    def spoil(out: np.ndarray) -> np.ndarray:
         out[1, 4] = math.nan
         out[7, 0] = math.nan
         return out
 
-    monkeypatch.setattr(coupling, "rib_node_loads", loads)
+    loop = _loop(compiled=compiled)
+    if compiled:  # the kernel fills the loads array it is given
+        real_kernel = coupling.kernel.rib_loads
+
+        def kernel_loads(*args: Any) -> None:
+            real_kernel(*args)
+            spoil(args[-1])
+
+        monkeypatch.setattr(coupling.kernel, "rib_loads", kernel_loads)
+    else:
+        real = coupling.rib_node_loads
+        monkeypatch.setattr(coupling, "rib_node_loads", lambda *args: spoil(np.array(real(*args))))
     expected = r"^step 0: non-finite rib loads at rib 1, node 4 = nan \(and 1 more\)$"
     with pytest.raises(NumericalError, match=expected):
-        _loop().step()
+        loop.step()
 
 
 def test_cli_maps_a_numerical_error_to_exit_1_and_writes_no_output(

@@ -531,9 +531,16 @@ def record_row(
     _ = mx, mz  # the roll and yaw moments are not telemetry columns
 
 
+_WARM = False
+
+
 def warm_up() -> None:
     """Compile (first run after an install) or load every kernel with the argument types the
-    coupling loop passes; says so once on stderr when it compiled."""
+    coupling loop passes, once per process; says so once on stderr when it compiled."""
+    global _WARM
+    if _WARM:
+        return
+    _WARM = True
     with announce_compilation("the numba kernel (entry_dynamics.kernel)"):
         y = np.zeros(13)
         y[0], y[6] = 3.5e6, 1.0
