@@ -18,7 +18,6 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 import pytest
-from numba.core import types
 from atmosphere.sample import AtmosphereSample
 from entry_dynamics import jit, kernel
 from entry_dynamics import state as st
@@ -34,6 +33,7 @@ from entry_dynamics.mesh import SurfaceMesh, build_mesh, deform_skirt, rib_node_
 from entry_dynamics.planet import MARS_J2, Planet
 from entry_dynamics.quaternion import dcm_ned_to_body, from_euler_321
 from entry_dynamics.transport import DirectTransport
+from numba.core import types
 
 Array = npt.NDArray[np.float64]
 REL = 1e-12
