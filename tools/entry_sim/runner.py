@@ -7,17 +7,18 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from entry_dynamics.coupling import CouplingLoop, Transport
 from entry_dynamics.events import summarize
 from entry_dynamics.trajectory import StepRecord, Trajectory, trajectory_digest
-from entry_dynamics.transport import DirectTransport
 from entry_mission.build import Built, atmosphere_of, build
 from entry_mission.config import MissionConfig
 from tqdm import tqdm
 
 from entry_sim.process_clock import process_age_s
+
+if TYPE_CHECKING:  # the loop is imported where it runs: ros-processes does not step in this process
+    from entry_dynamics.coupling import Transport
 
 
 @dataclass(frozen=True)
@@ -112,6 +113,9 @@ def run_direct(
     `controller` (an object with ``step(sensors)``, see `make_controller`) commands the
     mission's actuators.
     """
+    from entry_dynamics.coupling import CouplingLoop
+    from entry_dynamics.transport import DirectTransport
+
     config = built.config
     atmosphere = atmosphere_of(config)
     solver = built.ribs.deflections if built.ribs is not None else None

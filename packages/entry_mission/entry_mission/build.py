@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from atmosphere.model import AtmosphereModel, EmbeddedMarsAtmosphere
@@ -12,7 +12,6 @@ from atmosphere.table import load_gram_dat, load_table
 from entry_dynamics.actuators import MovingMassModel, ParachuteModel, Plant, RcsModel, RibHingeModel
 from entry_dynamics.aero_database import AeroDatabase, AeroDatabaseError
 from entry_dynamics.events import ParachuteBox, SrpBox
-from entry_dynamics.extended_aero import ExtendedAero
 from entry_dynamics.geometry import SphereConeGeometry
 from entry_dynamics.imu_model import AxisErrors, ImuErrors, ImuModel
 from entry_dynamics.mass import MassModel
@@ -25,6 +24,9 @@ from rib_structure.section import IBeamSection
 from rib_structure.structure import RibStructure
 
 from entry_mission.config import MissionConfig
+
+if TYPE_CHECKING:  # imported where it is built: the peer nodes build a mission without it (scipy)
+    from entry_dynamics.extended_aero import ExtendedAero
 
 
 @dataclass(frozen=True)
@@ -190,6 +192,8 @@ def extended_aero_of(config: MissionConfig) -> ExtendedAero | None:
     """The extended model's settings (`aero.model: extended`; Kn on the diameter), or None."""
     if config.aero.model != "extended":
         return None
+    from entry_dynamics.extended_aero import ExtendedAero
+
     return ExtendedAero(
         wall_temperature_k=config.aero.wall_temperature_k,
         reference_length_m=config.vehicle.diameter_m,

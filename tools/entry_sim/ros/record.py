@@ -8,10 +8,10 @@ to the wire (`attach_raw_recorder`).
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from atmosphere.sample import AtmosphereSample
-from entry_dynamics.coupling import Shape
 from entry_dynamics.ros import messages, topics
 from entry_dynamics.ros.recorder import DirectRecorder, McapRecorder
 from entry_dynamics.trajectory import StepRecord
@@ -20,6 +20,9 @@ from entry_mission.config import MissionConfig
 from rib_structure.structure import RibStructure
 
 from entry_sim.recording import recording_metadata
+
+if TYPE_CHECKING:
+    from entry_dynamics.coupling import Shape
 
 
 def open_recorder(path: Path, config: MissionConfig, mode: str) -> McapRecorder:
