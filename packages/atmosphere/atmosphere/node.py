@@ -21,7 +21,6 @@ from entry_dynamics.ros.node_support import (
     spin_node_main,
 )
 from entry_dynamics.ros.qos import SIM_QOS
-from entry_dynamics.ros.table_codec import time_ns_of
 from entry_dynamics.transport import altitude_of_position_m
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -45,20 +44,26 @@ class AtmosphereNode(Node):
         self.dt_ns = round(config.simulation.dt_s * 1e9)
         self._pub = self.create_publisher(PointCloud2, topics.FREESTREAM, SIM_QOS)
         self._status = self.create_publisher(String, topics.STATUS, SIM_QOS)
-        self.create_subscription(Odometry, topics.STATE, self._on_state, SIM_QOS)
+        # taken serialized: the position is read from the CDR (`table_cdr`), the answer written so
+        self.create_subscription(Odometry, topics.STATE, self._on_state, SIM_QOS, raw=True)
         from entry_dynamics.ros.diagnostics import Diagnostics
 
         self.answered = self.errors = 0
         self.diagnostics = Diagnostics(self, self._diagnostics)
         drop_qos_event_handlers(self)  # lean lockstep node (node_support)
 
-    def _on_state(self, msg: Odometry) -> None:
-        time_ns = time_ns_of(msg.header.stamp)
+    def _on_state(self, data: bytes) -> None:
+        try:
+            time_ns, position = messages.stamp_and_position_of_state(data)
+        except Exception as err:  # not an Odometry at all: report it, stamp unknown
+            report_request_error(self, self._status, -1, err)
+            self.errors += 1
+            return
         if self.every_steps > 1 and (time_ns // self.dt_ns) % self.every_steps:
             return
         try:
-            altitude = altitude_of_position_m(messages.position_of_state(msg), self.planet)
-            answer = messages.freestream_msg(time_ns, self.model.sample(altitude))
+            altitude = altitude_of_position_m(position, self.planet)
+            answer = messages.freestream_cdr(time_ns, self.model.sample(altitude))
         except Exception as err:  # a bad request must never end the node: report it instead
             report_request_error(self, self._status, time_ns, err)
             self.errors += 1

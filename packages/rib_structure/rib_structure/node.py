@@ -24,7 +24,7 @@ from entry_dynamics.ros.node_support import (
     spin_node_main,
 )
 from entry_dynamics.ros.qos import SIM_QOS
-from entry_dynamics.ros.table_codec import time_ns_of
+from entry_dynamics.ros.table_cdr import stamp_ns_of
 from rclpy.node import Node
 from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import String
@@ -42,15 +42,17 @@ class RibStructureNode(Node):
         self.ribs = build(config).ribs
         self._pub = self.create_publisher(PointCloud2, topics.RIB_DEFLECTIONS, SIM_QOS)
         self._status = self.create_publisher(String, topics.STATUS, SIM_QOS)
-        self.create_subscription(PointCloud2, topics.RIB_LOADS, self._on_loads, SIM_QOS)
+        # taken serialized and read with numpy (`table_cdr`); the answer written so too
+        self.create_subscription(PointCloud2, topics.RIB_LOADS, self._on_loads, SIM_QOS, raw=True)
         from entry_dynamics.ros.diagnostics import Diagnostics
 
         self.answered = self.errors = 0
         self.diagnostics = Diagnostics(self, self._diagnostics)
         drop_qos_event_handlers(self)  # lean lockstep node (node_support)
 
-    def _on_loads(self, msg: PointCloud2) -> None:
-        time_ns = time_ns_of(msg.header.stamp)
+    def _on_loads(self, msg: bytes) -> None:
+        stamp = stamp_ns_of(msg)
+        time_ns = stamp if stamp is not None else -1
         try:
             answer = self._answer(msg, time_ns)
         except Exception as err:  # a bad request must never end the node: report it instead
@@ -64,18 +66,19 @@ class RibStructureNode(Node):
         values: dict[str, object] = {"answered": self.answered, "errors": self.errors}
         return int(self.errors > 0), "answering /entry/rib_loads", values
 
-    def _answer(self, msg: PointCloud2, time_ns: int) -> PointCloud2:
-        """The deflections message answering one loads message (MessageError if malformed)."""
+    def _answer(self, msg: PointCloud2 | bytes, time_ns: int) -> bytes:
+        """The deflections message (serialized) answering one loads message (MessageError if
+        malformed)."""
         if self.ribs is None:
             empty = np.zeros((0, 0))
-            return messages.rib_deflections_msg(time_ns, empty, empty, empty)
+            return messages.rib_deflections_cdr(time_ns, empty, empty, empty)
         loads = messages.loads_of(msg, self.ribs.rib_count, self.ribs.x_m.size)
         bad = np.argwhere(~np.isfinite(loads))
         if bad.size:
             rib, node = (int(i) for i in bad[0])
             raise MessageError(f"non-finite load_n = {float(loads[rib, node])!r} at rib {rib}, node {node}")
         solution = self.ribs.respond(loads)
-        return messages.rib_deflections_msg(
+        return messages.rib_deflections_cdr(
             time_ns, solution.deflection_m, solution.slope_rad, solution.moment_nm
         )
 

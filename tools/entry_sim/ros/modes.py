@@ -20,7 +20,6 @@ import numpy as np
 import rclpy
 from entry_dynamics.ros import messages, topics
 from entry_dynamics.ros.errors import MessageError
-from entry_dynamics.ros.harness import InProcessSim
 from entry_dynamics.ros.launcher import NodeProcess, ProcessLauncher
 from entry_dynamics.ros.node_support import drop_qos_event_handlers, lean_node_options
 from entry_dynamics.ros.qos import SIM_QOS
@@ -40,6 +39,10 @@ from entry_sim.ros.record import open_recorder
 from entry_sim.runner import AltitudeProgress, RunResult, finish
 
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+
+
+STARTUP_POLL_S = 0.01
+"""Start-up: the CLI polls the matched-publisher counts this often (graph queries, no sleep)."""
 
 
 class RunFailedError(EntrySimError):
@@ -99,6 +102,8 @@ def run_ros(
     `controller` (an object with ``step(sensors)``) runs in an avionics node of this process,
     in lockstep over `/entry/sensors` and `/entry/command`. `command_policy` without a
     controller waits for someone else's avionics node (in this process: see the harness)."""
+    from entry_dynamics.ros.harness import InProcessSim  # the stepper's loop: this process steps
+
     config = built.config
     bar = AltitudeProgress(config.entry.altitude_m, config.simulation.stop_altitude_m, progress)
     recorder = open_recorder(record, config, "ros") if record is not None else None
@@ -153,17 +158,27 @@ class _Collector(Node):
         self.arrivals: list[float] = []
         self.bad: str | None = None
         """Why a telemetry message could not be used (the run fails with it), None if all were fine."""
-        self.create_subscription(PointCloud2, topics.TELEMETRY, self._on_telemetry, SIM_QOS)
+        self.telemetry_open = False
         self.create_subscription(
             PointCloud2, topics.RIB_DEFLECTIONS, self._on_deflections, SIM_QOS, raw=True
         )
         self.create_subscription(String, topics.STATUS, self._on_status, SIM_QOS)
         drop_qos_event_handlers(self)
 
+    def open_telemetry(self, recorder: McapRecorder | None = None) -> None:
+        """Subscribe to `/entry/telemetry` (and record it): the stepper's start-up barrier waits
+        for this subscriber, so opening it once the peers' publishers are matched with this
+        node is what lets the stepper go (all processes start together)."""
+        self.create_subscription(PointCloud2, topics.TELEMETRY, self._on_telemetry, SIM_QOS, raw=True)
+        if recorder is not None:
+            attach_raw_recorder(self, recorder, [topics.TELEMETRY])
+        drop_qos_event_handlers(self)
+        self.telemetry_open = True
+
     def _on_status(self, msg: String) -> None:
         self.status.append(str(msg.data))
 
-    def _on_telemetry(self, msg: PointCloud2) -> None:
+    def _on_telemetry(self, msg: bytes) -> None:
         try:
             row = messages.telemetry_row(msg, self.columns)
         except MessageError as err:
@@ -233,13 +248,18 @@ class StallWatchdog:
 
 
 def _wait_for_peer_publishers(
-    listener: Node, executor: SingleThreadedExecutor, launcher: ProcessLauncher, timeout_s: float
+    listener: Node, executor: SingleThreadedExecutor, launcher: ProcessLauncher, timeout_s: float,
+    poll_s: float = STARTUP_POLL_S,
 ) -> None:
-    """Wait until every subscription of `listener` on a topic the peer nodes publish is matched
-    with their publishers (RunFailedError naming the topic, or a peer that exited, if not)."""
-    peers = [p.name for p in launcher.processes]
-    needed = {topics.FREESTREAM: int("atmosphere" in peers), topics.STATUS: len(peers),
-              topics.RIB_DEFLECTIONS: int("rib_structure" in peers)}
+    """Wait until every subscription of `listener` on a topic the other nodes publish is matched
+    with their publishers (RunFailedError naming the topic, or a node that exited, if not).
+
+    Polls the matched-publisher counts every `poll_s` (returning as soon as they are all there,
+    and at once after any callback): no fixed sleep."""
+    nodes = [p.name for p in launcher.processes]
+    needed = {topics.FREESTREAM: int("atmosphere" in nodes), topics.STATUS: len(nodes),
+              topics.RIB_DEFLECTIONS: int("rib_structure" in nodes),
+              topics.COMMAND: int("avionics" in nodes)}
     subs = [s for s in listener.subscriptions if needed.get(s.topic_name, 0) > 0]
     deadline = time.monotonic() + timeout_s
     while short := [s.topic_name for s in subs if s.get_publisher_count() < needed[s.topic_name]]:
@@ -247,9 +267,9 @@ def _wait_for_peer_publishers(
         if exited:
             raise RunFailedError(exit_text(launcher.get(exited[0][0]), 0))
         if time.monotonic() > deadline:
-            raise RunFailedError(f"startup: no publisher of {short[0]} (peer nodes {', '.join(peers)}) "
+            raise RunFailedError(f"startup: no publisher of {short[0]} (nodes {', '.join(nodes)}) "
                                  f"matched within {timeout_s:g} s")
-        executor.spin_once(timeout_sec=0.05)
+        executor.spin_once(timeout_sec=poll_s)
 
 
 def exit_text(proc: NodeProcess, steps: int) -> str:
@@ -323,21 +343,13 @@ def run_ros_processes(
     config = built.config
     vehicle = built.vehicle
     bar = AltitudeProgress(config.entry.altitude_m, config.simulation.stop_altitude_m, progress)
-    context = Context()
-    rclpy.init(context=context)
-    executor = SingleThreadedExecutor(context=context)
     columns = telemetry_columns(built, controller, command_schedule, command_policy, real_time_factor)
-    collector = _Collector(vehicle.rib_count, vehicle.rib_nodes, context, columns)
-    executor.add_node(collector)
-    recorder = open_recorder(record, config, "ros-processes") if record is not None else None
-    if recorder is not None:
-        attach_raw_recorder(collector, recorder)
     start = time.perf_counter()
     failed_fast = False
     with tempfile.TemporaryDirectory(prefix="entry-sim-") as tmp:
         folder = Path(tmp)
         listen = [topics.TELEMETRY, topics.STATUS] + ([topics.RIB_DEFLECTIONS] if vehicle.rib_count else [])
-        if recorder is not None:
+        if record is not None:
             listen = list(topics.TYPES)
         listen += [t for t in wait_for_subscribers or [] if t not in listen]
         avionics = controller is not None or command_schedule is not None
@@ -361,12 +373,26 @@ def run_ros_processes(
         launcher = ProcessLauncher(log_dir=folder, params={}, params_file=params_file)
         names = (["atmosphere"] + (["rib_structure"] if vehicle.rib_count else [])
                  + (["avionics"] if avionics else []) + ["entry_dynamics"])
+        # Every node process starts now, together (their imports overlap with ours and with
+        # each other's). The stepper cannot step before this process subscribes to
+        # /entry/telemetry (its start-up barrier waits for that subscriber), and that
+        # subscription opens only once this process's other subscriptions are matched with
+        # the peers' publishers, so it misses none of their messages (VOLATILE).
+        launcher.start(names)
+        context = Context()
+        recorder: McapRecorder | None = None
+        collector: _Collector | None = None
+        executor: SingleThreadedExecutor | None = None
         try:
-            # peers first: the stepper starts once this process receives their answers (a reader
-            # matched late would miss the first steps' messages: VOLATILE)
-            launcher.start(names[:-1])
+            rclpy.init(context=context)
+            executor = SingleThreadedExecutor(context=context)
+            collector = _Collector(vehicle.rib_count, vehicle.rib_nodes, context, columns)
+            executor.add_node(collector)
+            recorder = open_recorder(record, config, "ros-processes") if record is not None else None
+            if recorder is not None:
+                attach_raw_recorder(collector, recorder, [t for t in topics.TYPES if t != topics.TELEMETRY])
             _wait_for_peer_publishers(collector, executor, launcher, startup_timeout_s)
-            launcher.start(names[-1:])
+            collector.open_telemetry(recorder)
             stepper = launcher.get("entry_dynamics")
             shown = 0
             watchdog = StallWatchdog(
@@ -425,15 +451,18 @@ def run_ros_processes(
                                  digest=trajectory_digest(np.array(collector.rows[: done[0]])))
         except BaseException as err:
             if recorder is not None:
-                recorder.set_run(len(collector.rows), "error", error=str(err).splitlines()[0])
+                steps_so_far = len(collector.rows) if collector is not None else 0
+                recorder.set_run(steps_so_far, "error", error=str(err).splitlines()[0])
             raise
         finally:
             bar.close()
             if recorder is not None:
                 recorder.close()
             launcher.stop(grace_s=0.05 if failed_fast else 3.0)
-            executor.shutdown()
-            collector.destroy_node()
+            if executor is not None:
+                executor.shutdown()
+            if collector is not None:
+                collector.destroy_node()
             rclpy.try_shutdown(context=context)
     steps, reason = done
     rows = np.vstack(collector.rows[:steps])

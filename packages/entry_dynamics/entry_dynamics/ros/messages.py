@@ -10,6 +10,7 @@ import math
 import re
 from dataclasses import dataclass, fields
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
 from atmosphere.sample import AtmosphereSample
@@ -22,18 +23,31 @@ from std_msgs.msg import String
 from entry_dynamics import state as st
 from entry_dynamics.command_channels import sensor_columns, sensor_row, sensors_of_row
 from entry_dynamics.controller import Sensors
-from entry_dynamics.coupling import Shape
 from entry_dynamics.quaternion import from_dcm, multiply
 from entry_dynamics.ros import topics
 from entry_dynamics.ros.errors import MessageError
 from entry_dynamics.ros.marker_cdr import triangle_list_cdr
-from entry_dynamics.ros.table_codec import decode_table, encode_table, stamp_of
+from entry_dynamics.ros.table_cdr import encode_table_cdr, odometry_cdr, odometry_position
+from entry_dynamics.ros.table_codec import decode_table, encode_table, stamp_of, time_ns_of
 from entry_dynamics.trajectory import COLUMNS, StepRecord
+
+if TYPE_CHECKING:  # the coupling loop (and its aero, scipy) is the stepper's, not every node's
+    from entry_dynamics.coupling import Shape
 
 
 def clock_msg(time_ns: int) -> Clock:
     """`/clock` at simulated time `time_ns`."""
     return Clock(clock=stamp_of(time_ns))
+
+
+def _state_values(y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Planet-fixed position (m), body orientation relative to mars_fixed (w, x, y, z) and
+    planet-relative velocity in body axes (m/s) of a state vector."""
+    p = st.position_planet_fixed_m(y)
+    # body relative to mars_fixed = (ned relative to mars_fixed) * (body relative to ned)
+    q_fixed_ned = from_dcm(st.dcm_ned_to_planet_fixed(float(y[st.LAT]), float(y[st.LON])).T)
+    q = multiply(q_fixed_ned, y[st.QUATERNION])
+    return p, q, st.velocity_body(y)
 
 
 def state_msg(time_ns: int, y: np.ndarray) -> Odometry:
@@ -46,16 +60,12 @@ def state_msg(time_ns: int, y: np.ndarray) -> Odometry:
     msg.header.stamp = stamp_of(time_ns)
     msg.header.frame_id = topics.FRAME_MARS_FIXED
     msg.child_frame_id = topics.FRAME_BODY
-    p = st.position_planet_fixed_m(y)
+    p, q, vb = _state_values(y)
     msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z = (
         float(p[0]), float(p[1]), float(p[2]),
     )
-    # body relative to mars_fixed = (ned relative to mars_fixed) * (body relative to ned)
-    q_fixed_ned = from_dcm(st.dcm_ned_to_planet_fixed(float(y[st.LAT]), float(y[st.LON])).T)
-    q = multiply(q_fixed_ned, y[st.QUATERNION])
     o = msg.pose.pose.orientation
     o.w, o.x, o.y, o.z = (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
-    vb = st.velocity_body(y)
     t = msg.twist.twist
     t.linear.x, t.linear.y, t.linear.z = (float(vb[0]), float(vb[1]), float(vb[2]))
     t.angular.x, t.angular.y, t.angular.z = (float(y[st.P_RAD_S]), float(y[st.Q_RAD_S]),
@@ -63,10 +73,32 @@ def state_msg(time_ns: int, y: np.ndarray) -> Odometry:
     return msg
 
 
+def state_cdr(time_ns: int, y: np.ndarray) -> bytes:
+    """`/entry/state` serialized (`table_cdr.odometry_cdr`): the message `state_msg` builds."""
+    p, q, vb = _state_values(y)
+    return odometry_cdr(
+        time_ns, topics.FRAME_MARS_FIXED, topics.FRAME_BODY,
+        (float(p[0]), float(p[1]), float(p[2])), (float(q[1]), float(q[2]), float(q[3]), float(q[0])),
+        (float(vb[0]), float(vb[1]), float(vb[2])),
+        (float(y[st.P_RAD_S]), float(y[st.Q_RAD_S]), float(y[st.R_RAD_S])),
+    )
+
+
 def position_of_state(msg: Odometry) -> np.ndarray:
     """Planet-fixed position (m) of a `/entry/state` message."""
     p = msg.pose.pose.position
     return np.array([p.x, p.y, p.z])
+
+
+def stamp_and_position_of_state(data: bytes) -> tuple[int, np.ndarray]:
+    """(stamp ns, planet-fixed position m) of a serialized `/entry/state` message."""
+    fast = odometry_position(data)
+    if fast is not None:
+        return fast[0], np.array(fast[1])
+    from rclpy.serialization import deserialize_message
+
+    msg = deserialize_message(data, Odometry)
+    return time_ns_of(msg.header.stamp), position_of_state(msg)
 
 
 _SAMPLE_NAMES = tuple(f.name for f in fields(AtmosphereSample))
@@ -78,7 +110,13 @@ def freestream_msg(time_ns: int, sample: AtmosphereSample) -> PointCloud2:
     return encode_table(topics.FREESTREAM_FIELDS, np.array([row]), time_ns, topics.FRAME_NED)
 
 
-def sample_of(msg: PointCloud2) -> AtmosphereSample:
+def freestream_cdr(time_ns: int, sample: AtmosphereSample) -> bytes:
+    """`/entry/freestream` serialized: the message `freestream_msg` builds."""
+    row = [float(getattr(sample, name)) for name in topics.FREESTREAM_FIELDS]
+    return encode_table_cdr(topics.FREESTREAM_FIELDS, np.array([row]), time_ns, topics.FRAME_NED)
+
+
+def sample_of(msg: PointCloud2 | bytes) -> AtmosphereSample:
     """The `AtmosphereSample` of a `/entry/freestream` message (MessageError if malformed)."""
     table = decode_table(msg, topics.FREESTREAM_FIELDS)
     if table.rows.shape[0] != 1:
@@ -108,7 +146,18 @@ def rib_loads_msg(time_ns: int, loads_n: np.ndarray, x_m: np.ndarray, positions_
     return encode_table(topics.RIB_LOAD_FIELDS, rows, time_ns, topics.FRAME_BODY)
 
 
-def _grid(msg: PointCloud2, columns: tuple[str, ...], value: str, n_rib: int, n_node: int) -> np.ndarray:
+def rib_loads_cdr(time_ns: int, loads_n: np.ndarray, x_m: np.ndarray, positions_m: np.ndarray) -> bytes:
+    """`/entry/rib_loads` serialized: the message `rib_loads_msg` builds."""
+    n_rib, n_node = loads_n.shape
+    rib, node = _rib_index_columns(n_rib, n_node)
+    pos = positions_m.reshape(n_rib * n_node, 3)
+    rows = np.column_stack([rib, node, np.tile(x_m, n_rib), loads_n.reshape(-1), pos])
+    return encode_table_cdr(topics.RIB_LOAD_FIELDS, rows, time_ns, topics.FRAME_BODY)
+
+
+def _grid(
+    msg: PointCloud2 | bytes, columns: tuple[str, ...], value: str, n_rib: int, n_node: int
+) -> np.ndarray:
     table = decode_table(msg, columns)
     n = table.rows.shape[0]
     if n != n_rib * n_node:
@@ -121,7 +170,7 @@ def _grid(msg: PointCloud2, columns: tuple[str, ...], value: str, n_rib: int, n_
     return table.column(value).reshape(n_rib, n_node).copy()
 
 
-def loads_of(msg: PointCloud2, n_rib: int, n_node: int) -> np.ndarray:
+def loads_of(msg: PointCloud2 | bytes, n_rib: int, n_node: int) -> np.ndarray:
     """Rib-node loads (n_rib, n_node) in N of a `/entry/rib_loads` message."""
     return _grid(msg, topics.RIB_LOAD_FIELDS, "load_n", n_rib, n_node)
 
@@ -137,7 +186,18 @@ def rib_deflections_msg(
     return encode_table(topics.RIB_DEFLECTION_FIELDS, rows, time_ns, topics.FRAME_BODY)
 
 
-def deflections_of(msg: PointCloud2, n_rib: int, n_node: int) -> np.ndarray:
+def rib_deflections_cdr(
+    time_ns: int, deflection_m: np.ndarray, slope_rad: np.ndarray, moment_nm: np.ndarray
+) -> bytes:
+    """`/entry/rib_deflections` serialized: the message `rib_deflections_msg` builds."""
+    n_rib, n_node = deflection_m.shape
+    rib, node = _rib_index_columns(n_rib, n_node)
+    rows = np.column_stack([rib, node, deflection_m.reshape(-1), slope_rad.reshape(-1),
+                            moment_nm.reshape(-1)])
+    return encode_table_cdr(topics.RIB_DEFLECTION_FIELDS, rows, time_ns, topics.FRAME_BODY)
+
+
+def deflections_of(msg: PointCloud2 | bytes, n_rib: int, n_node: int) -> np.ndarray:
     """Deflections (n_rib, n_node) in m of a `/entry/rib_deflections` message."""
     return _grid(msg, topics.RIB_DEFLECTION_FIELDS, "deflection_m", n_rib, n_node)
 
@@ -185,7 +245,12 @@ def telemetry_msg(record: StepRecord) -> PointCloud2:
     return encode_table(record.columns, record.values[None, :], record.time_ns, topics.FRAME_NED)
 
 
-def telemetry_row(msg: PointCloud2, columns: tuple[str, ...] = COLUMNS) -> np.ndarray:
+def telemetry_cdr(record: StepRecord) -> bytes:
+    """`/entry/telemetry` serialized: the message `telemetry_msg` builds."""
+    return encode_table_cdr(record.columns, record.values[None, :], record.time_ns, topics.FRAME_NED)
+
+
+def telemetry_row(msg: PointCloud2 | bytes, columns: tuple[str, ...] = COLUMNS) -> np.ndarray:
     """The row of a `/entry/telemetry` message with the expected `columns`."""
     table = decode_table(msg, columns)
     if table.rows.shape[0] != 1:

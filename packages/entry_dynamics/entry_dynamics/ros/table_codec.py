@@ -17,6 +17,7 @@ from builtin_interfaces.msg import Time
 from sensor_msgs.msg import PointCloud2, PointField
 
 from entry_dynamics.ros.errors import MessageError
+from entry_dynamics.ros.table_cdr import fast_table_rows
 
 _FLOAT64 = PointField.FLOAT64
 
@@ -78,12 +79,26 @@ def encode_table(
     return msg
 
 
-def decode_table(msg: PointCloud2, expect: Sequence[str] | None = None) -> Table:
+def decode_table(msg: PointCloud2 | bytes, expect: Sequence[str] | None = None) -> Table:
     """Decode a PointCloud2 table; `expect` checks the column names (MessageError if wrong).
 
+    `msg` may be serialized (a raw subscription's bytes): a table in exactly our layout is read
+    with numpy (`table_cdr`), anything else is deserialized and checked as a message.
     Anything that is not a dense little-endian float64 table of width x height rows raises
     MessageError with a one-line reason (never another exception).
     """
+    if isinstance(msg, bytes | bytearray | memoryview):
+        data = bytes(msg)
+        if expect is not None:
+            fast = fast_table_rows(data, tuple(expect))
+            if fast is not None:
+                return Table(tuple(expect), fast[0], fast[1], fast[2])
+        from rclpy.serialization import deserialize_message
+
+        try:
+            msg = deserialize_message(data, PointCloud2)
+        except Exception as err:  # any failure is a malformed message
+            raise MessageError(f"not a serialized PointCloud2 ({type(err).__name__}: {err})") from None
     names = tuple(f.name for f in msg.fields)
     if expect is not None and tuple(expect) != names:
         raise MessageError(f"columns {names} are not the expected {tuple(expect)}")

@@ -42,11 +42,14 @@ from entry_dynamics.ros import messages, topics
 from entry_dynamics.ros.errors import LockstepTimeoutError, MessageError
 from entry_dynamics.ros.node_support import drop_qos_event_handlers
 from entry_dynamics.ros.qos import SIM_QOS
+from entry_dynamics.ros.table_cdr import stamp_ns_of
 from entry_dynamics.ros.table_codec import time_ns_of
 from entry_dynamics.trajectory import StepRecord
 
 STARTUP_RESEND_S = 0.5
 """During step 0, a request is re-published this often until answered (late discovery)."""
+STARTUP_POLL_S = 0.01
+"""The start-up barrier polls the matched counts this often (graph queries; no fixed sleep)."""
 TICK_S = 0.05
 """A steady-clock timer of the stepper fires this often, so that a wait for an answer (a
 `spin_once` without timeout, which spares rclpy a timeout timer per call) wakes at least this
@@ -168,8 +171,10 @@ class RosTransport:
         if command_policy:
             types[topics.COMMAND] = JointState
         self._answers: dict[str, dict[int, object]] = {topic: {} for topic in types}
+        # the tables are taken serialized and read with numpy (`table_cdr`); commands as messages
         self._answer_subs: dict[str, Subscription] = {
-            topic: node.create_subscription(kind, topic, self._answer_callback(topic), SIM_QOS)
+            topic: node.create_subscription(kind, topic, self._answer_callback(topic), SIM_QOS,
+                                            raw=topic != topics.COMMAND)
             for topic, kind in types.items()
         }
         self._stale: dict[str, int | None] = {topic: None for topic in self._answers}
@@ -218,7 +223,11 @@ class RosTransport:
                 self._on_answer(topic, taken[0])
 
     def _on_answer(self, topic: str, msg: object) -> None:
-        stamp = time_ns_of(msg.header.stamp)  # type: ignore[attr-defined]
+        if isinstance(msg, bytes):
+            raw_stamp = stamp_ns_of(msg)
+            stamp = raw_stamp if raw_stamp is not None else -1  # not a stamped message: stale
+        else:
+            stamp = time_ns_of(msg.header.stamp)  # type: ignore[attr-defined]
         if stamp > self._consumed_ns:
             self._answers[topic].setdefault(stamp, msg)
         else:
@@ -292,12 +301,15 @@ class RosTransport:
         another process listening to `/entry/telemetry`).
         """
         deadline = time.monotonic() + timeout_s
+        requests = {topics.STATE: self._state, topics.RIB_LOADS: self._loads, topics.SENSORS: self._sensors}
         while True:
+            # Matched counts of our own writers and readers (what delivery needs), polled every
+            # STARTUP_POLL_S (or sooner, after any callback).
             missing = [
                 p.name for p in peers
                 # the flight software may listen to /entry/imu alone: it needs only to publish
-                if (p is not AVIONICS and self.node.count_subscribers(p.request_topic) < 1)
-                or self.node.count_publishers(p.answer_topic) < 1
+                if (p is not AVIONICS and requests[p.request_topic].get_subscription_count() < 1)
+                or self._answer_subs[p.answer_topic].get_publisher_count() < 1
             ]
             # Topics the stepper itself subscribes to need one more subscriber than its own. For
             # its own publishers the count is of matched subscriptions (what delivery needs), not
@@ -316,7 +328,7 @@ class RosTransport:
                 raise LockstepTimeoutError(
                     f"startup: {', '.join(missing)} not discovered within {timeout_s:g} s"
                 )
-            self._spin(0.05)
+            self._spin(STARTUP_POLL_S)
 
     # --- the Transport interface ------------------------------------------------------------
     @property
@@ -349,12 +361,12 @@ class RosTransport:
         """A step without an atmosphere exchange (multi-rate): publish `/clock` and `/entry/state`."""
         self._start_step(time_ns, y)
 
-    def _start_step(self, time_ns: int, y: np.ndarray) -> Odometry:
+    def _start_step(self, time_ns: int, y: np.ndarray) -> bytes:
         """Every step's start: pace to wall time, forget older answers, publish `/clock` and
         `/entry/state` (returned, for a re-send)."""
         self.pacer.wait(time_ns)
         self._forget_before(time_ns)
-        state = messages.state_msg(time_ns, y)
+        state = messages.state_cdr(time_ns, y)
         if self._clock.get_subscription_count():
             self._clock.publish(messages.clock_msg(time_ns))
         self._state.publish(state)
@@ -364,7 +376,7 @@ class RosTransport:
         self, step: int, time_ns: int, loads_n: np.ndarray, node_positions_m: np.ndarray
     ) -> np.ndarray:
         """Publish `/entry/rib_loads`, wait for the rib structure's deflections."""
-        request = messages.rib_loads_msg(time_ns, loads_n, self.x_m, node_positions_m)
+        request = messages.rib_loads_cdr(time_ns, loads_n, self.x_m, node_positions_m)
         self._loads.publish(request)
         resend = (lambda: self._loads.publish(request)) if step == 0 else None
         answer = self._await(RIB_STRUCTURE, time_ns, step, resend)
@@ -395,7 +407,7 @@ class RosTransport:
         if self._actuators.get_subscription_count() and (act := messages.actuators_msg(record)) is not None:
             self._actuators.publish(act)
         if self._telemetry.get_subscription_count():
-            self._telemetry.publish(messages.telemetry_msg(record))
+            self._telemetry.publish(messages.telemetry_cdr(record))
 
     def wants_shape(self) -> bool:
         """True when someone subscribes to `/entry/shape` (it is built only then)."""

@@ -1,0 +1,144 @@
+"""Issue 12: the lockstep messages written and read as CDR with numpy, and the start-up waits.
+
+Messages are compared decoded (rclpy's deserializer), never as bytes.
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from entry_dynamics import state as st
+from entry_dynamics.ros import messages, topics
+from entry_dynamics.ros.errors import MessageError
+from entry_dynamics.ros.table_cdr import (
+    encode_table_cdr,
+    fast_table_rows,
+    odometry_position,
+    stamp_ns_of,
+)
+from entry_dynamics.ros.table_codec import decode_table, encode_table
+from nav_msgs.msg import Odometry
+from rclpy.serialization import deserialize_message, serialize_message
+from sensor_msgs.msg import PointCloud2, PointField
+
+LAYOUTS = [
+    (("a",), 1, ""),
+    (("altitude_m", "density_kg_m3", "x"), 1, "ned"),
+    (tuple(topics.RIB_LOAD_FIELDS), 48, "body_frd"),
+    (("rib", "node"), 0, "mars_fixed"),
+]
+
+
+@pytest.mark.parametrize(("columns", "n_rows", "frame"), LAYOUTS)
+def test_table_cdr_decodes_to_the_message_encode_table_builds(
+    columns: tuple[str, ...], n_rows: int, frame: str
+) -> None:
+    rows = np.random.default_rng(1).normal(size=(n_rows, len(columns))) * 1e5
+    time_ns = 1_234_567_890_123
+    data = encode_table_cdr(columns, rows, time_ns, frame)
+    assert deserialize_message(data, PointCloud2) == encode_table(columns, rows, time_ns, frame)
+    fast = fast_table_rows(data, columns)
+    assert fast is not None
+    assert np.array_equal(fast[0], rows.reshape(n_rows, len(columns)))
+    assert fast[1:] == (time_ns, frame)
+    assert stamp_ns_of(data) == time_ns
+    # rclpy's own serialization of the message reads the same way
+    table = decode_table(serialize_message(encode_table(columns, rows, time_ns, frame)), columns)
+    assert np.array_equal(table.rows, rows.reshape(n_rows, len(columns)))
+    assert (table.time_ns, table.frame_id) == (time_ns, frame)
+
+
+def _bad_tables() -> list[PointCloud2]:
+    good = encode_table(("a", "b"), np.ones((2, 2)), 5, "ned")
+    wrong_name = encode_table(("a", "c"), np.ones((2, 2)), 5, "ned")
+    big = encode_table(("a", "b"), np.ones((2, 2)), 5, "ned")
+    big.is_bigendian = True
+    short = encode_table(("a", "b"), np.ones((2, 2)), 5, "ned")
+    short.data = bytes(24)
+    float32 = encode_table(("a", "b"), np.ones((2, 2)), 5, "ned")
+    float32.fields = [PointField(name="a", offset=0, datatype=PointField.FLOAT32, count=1),
+                      PointField(name="b", offset=8, datatype=PointField.FLOAT64, count=1)]
+    return [good, wrong_name, big, short, float32]
+
+
+@pytest.mark.parametrize("index", range(5))
+def test_serialized_tables_are_checked_as_the_messages_are(index: int) -> None:
+    """A table not in our exact layout takes the checking path: same result, same error."""
+    msg = _bad_tables()[index]
+    data = serialize_message(msg)
+    try:
+        expected = decode_table(msg, ("a", "b"))
+    except MessageError as err:
+        with pytest.raises(MessageError) as got:
+            decode_table(data, ("a", "b"))
+        assert str(got.value) == str(err)
+    else:
+        table = decode_table(data, ("a", "b"))
+        assert np.array_equal(table.rows, expected.rows) and table.time_ns == expected.time_ns
+
+
+def test_garbage_bytes_are_a_message_error() -> None:
+    with pytest.raises(MessageError):
+        decode_table(b"\x00\x01\x00\x00garbage", ("a",))
+    assert fast_table_rows(b"", ("a",)) is None
+    assert odometry_position(b"\x00\x01") is None
+
+
+def test_state_cdr_is_the_state_message() -> None:
+    from entry_mission.build import build
+    from entry_sim import missions
+
+    y = build(missions.get("human-cargo")).y0.copy()
+    y[st.P_RAD_S], y[st.Q_RAD_S], y[st.R_RAD_S] = 0.01, -0.02, 0.03
+    time_ns = 987_654_321_000
+    decoded = deserialize_message(messages.state_cdr(time_ns, y), Odometry)
+    assert decoded == messages.state_msg(time_ns, y)
+    stamp, position = messages.stamp_and_position_of_state(messages.state_cdr(time_ns, y))
+    assert stamp == time_ns
+    assert np.array_equal(position, messages.position_of_state(messages.state_msg(time_ns, y)))
+    # an Odometry serialized by rclpy (other frames) reads the same way
+    other = messages.state_msg(time_ns, y)
+    other.header.frame_id, other.child_frame_id = "a_longer_frame_name", "b"
+    stamp, position = messages.stamp_and_position_of_state(serialize_message(other))
+    assert stamp == time_ns and np.array_equal(position, messages.position_of_state(other))
+
+
+def test_telemetry_and_rib_tables_cdr_are_the_messages() -> None:
+    loads = np.arange(12.0).reshape(3, 4)
+    x_m = np.linspace(0.0, 1.0, 4)
+    pos = np.arange(36.0).reshape(3, 4, 3)
+    assert deserialize_message(messages.rib_loads_cdr(7, loads, x_m, pos), PointCloud2) == \
+        messages.rib_loads_msg(7, loads, x_m, pos)
+    assert deserialize_message(messages.rib_deflections_cdr(7, loads, loads * 2, loads * 3), PointCloud2) == \
+        messages.rib_deflections_msg(7, loads, loads * 2, loads * 3)
+    assert np.array_equal(messages.loads_of(messages.rib_loads_cdr(7, loads, x_m, pos), 3, 4), loads)
+
+
+class _Sub:
+    def __init__(self, topic: str, matched_after: int) -> None:
+        self.topic_name = topic
+        self.matched_after = matched_after
+        self.polls = 0
+
+    def get_publisher_count(self) -> int:
+        self.polls += 1
+        return 9 if self.polls > self.matched_after else 0
+
+
+def test_startup_wait_ends_on_the_matched_counts_not_a_sleep() -> None:
+    """The CLI's wait for the peers' publishers returns at the first poll that sees them all
+    matched, and waits only in the executor (which returns early on any event)."""
+    from entry_sim.ros.modes import STARTUP_POLL_S, _wait_for_peer_publishers
+
+    subs = [_Sub(topics.STATUS, 3), _Sub(topics.RIB_DEFLECTIONS, 5)]
+    spins: list[float | None] = []
+    listener = SimpleNamespace(subscriptions=subs)
+    executor = SimpleNamespace(spin_once=lambda timeout_sec=None: spins.append(timeout_sec))
+    launcher = SimpleNamespace(
+        processes=[SimpleNamespace(name=n) for n in ("atmosphere", "rib_structure", "entry_dynamics")],
+        exited=lambda: [],
+    )
+    _wait_for_peer_publishers(listener, executor, launcher, timeout_s=3600.0)  # type: ignore[arg-type]
+    assert spins == [STARTUP_POLL_S] * 5  # five polls saw a missing publisher, the sixth none
