@@ -95,6 +95,9 @@ class EntryDynamicsNode(Node):
             self.real_time_factor, command_policy=self.command_policy, report_names=self.report_names,
             dt_ns=self.built.settings.dt_ns,
         )
+        from entry_dynamics import kernel
+
+        kernel.warm_up()  # load (or compile) the kernels while the peers are still starting
         self.transport.wait_for_peers(self.startup_timeout_s, self.peers(), self.wait_for_subscribers)
         self.loop = CouplingLoop(
             vehicle, self.built.settings, self.built.y0, self.transport, on_step,

@@ -18,6 +18,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from entry_dynamics.ros.dds_profile import use_quick_profile
+
 NODE_SCRIPTS: dict[str, str] = {
     "atmosphere": "atmosphere_node",
     "rib_structure": "rib_structure_node",
@@ -68,7 +70,8 @@ class ProcessLauncher:
         params: ROS parameters for every node (`name -> value` as `-p name:=value` text).
         node_params: extra parameters per node name.
         params_file: a ROS 2 parameters file every node is started with (`--params-file`).
-        env: environment of the children (default: ours, with LOCALHOST discovery).
+        env: environment of the children (default: ours, with LOCALHOST discovery); the
+            packaged Fast DDS profile is added unless it names one (`dds_profile`).
     """
 
     log_dir: Path
@@ -82,6 +85,7 @@ class ProcessLauncher:
         """Start the named nodes (keys of NODE_SCRIPTS), in order."""
         env = dict(self.env if self.env is not None else os.environ)
         env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        use_quick_profile(env)
         self.log_dir.mkdir(parents=True, exist_ok=True)
         for name in names:
             args = [script_path(NODE_SCRIPTS[name]), "--ros-args"]
