@@ -118,7 +118,9 @@ def spin_node_main(make_node: Callable[[], Node], argv: list[str] | None = None)
         node = make_node()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        executor.spin()
+        from entry_dynamics.ros.direct_wait import spin_reactive
+
+        spin_reactive(node, executor)  # returns once the context is shut down (SIGINT, SIGTERM)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -39,6 +39,7 @@ from entry_dynamics.controller import Command, Sensors
 from entry_dynamics.coupling import Shape
 from entry_dynamics.errors import CommandError
 from entry_dynamics.ros import messages, topics
+from entry_dynamics.ros.direct_wait import EXECUTOR_EVERY_S, DirectWait, runs_alone
 from entry_dynamics.ros.errors import LockstepTimeoutError, MessageError
 from entry_dynamics.ros.node_support import drop_qos_event_handlers
 from entry_dynamics.ros.qos import SIM_QOS
@@ -180,7 +181,9 @@ class RosTransport:
         self._stale: dict[str, int | None] = {topic: None for topic in self._answers}
         self.peer_errors: list[messages.PeerError] = []
         """Error statuses of other nodes on `/entry/status`, in arrival order."""
-        node.create_subscription(String, topics.STATUS, self._on_status, SIM_QOS)
+        self._status_sub = node.create_subscription(String, topics.STATUS, self._on_status, SIM_QOS)
+        self._direct: DirectWait | None = None
+        self._executor_ran = time.monotonic()
         self.pacer = Pacer(real_time_factor, self._spin)
         self._consumed_ns = -1
         self._tick = node.create_timer(TICK_S, _wake, clock=RclpyClock(clock_type=ClockType.STEADY_TIME))
@@ -282,7 +285,26 @@ class RosTransport:
             if resend is not None and now >= next_resend:
                 resend()
                 next_resend = now + STARTUP_RESEND_S
-            self.executor.spin_once()  # returns after one callback; the tick bounds the wait
+            self._wait(peer.answer_topic)
+
+    def _wait(self, topic: str) -> None:
+        """Wait for something to arrive, at most about TICK_S.
+
+        In one process the peers answer inside our executor (their callbacks run in its
+        `spin_once`, which returns after one callback; the tick bounds the wait). With the peers
+        in other processes the wait is on the readers of `topic` and `/entry/status` alone
+        (`direct_wait`); the executor still runs every EXECUTOR_EVERY_S.
+        """
+        now = time.monotonic()
+        if now - self._executor_ran < EXECUTOR_EVERY_S and runs_alone(self.executor, self.node):
+            if self._direct is None:
+                self._direct = DirectWait(self.node, 2)
+            self._direct.wait([self._answer_subs[topic], self._status_sub])
+            DirectWait.take(self._status_sub)  # the answer is taken by the caller
+            if self.node.context.ok():
+                return
+        self._executor_ran = now
+        self.executor.spin_once()  # (after a shutdown this raises as the executor always does)
 
     def _forget_before(self, time_ns: int) -> None:
         self._consumed_ns = time_ns - 1
