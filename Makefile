@@ -11,6 +11,10 @@ $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
 	$(BIN)/python -m pip install -q -e '.[dev]'
+	# byte-compile our sources once (an editable install does not, and with PYTHONDONTWRITEBYTECODE
+	# set every process would compile them again: ~0.2 s of each start-up here); stale files are
+	# simply recompiled in memory by Python
+	$(BIN)/python -m compileall -q packages tools
 	touch $(STAMP)
 
 install: $(STAMP)
