@@ -483,5 +483,20 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def console_main() -> None:
+    """The `entry-sim` console script (and `python -m entry_sim.cli`): `main`, then exit.
+
+    Before exiting, the objects still alive are frozen (`gc.freeze`), so the interpreter's
+    final garbage collections skip them: with numba loaded they took about 0.4 s of every
+    run's exit on this machine. Everything is closed explicitly before (files, recordings, ROS
+    contexts); finalizers of objects alive at exit are not guaranteed by Python anyway.
+    """
+    import gc
+
+    code = main()
+    gc.freeze()
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    console_main()

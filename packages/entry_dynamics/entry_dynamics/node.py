@@ -171,6 +171,9 @@ def main(argv: list[str] | None = None) -> int:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+    import gc
+
+    gc.freeze()  # exit without the final collections over numba's objects (0.4 s; see entry_sim.cli)
     return code
 
 

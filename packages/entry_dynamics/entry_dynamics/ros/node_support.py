@@ -127,4 +127,7 @@ def spin_node_main(make_node: Callable[[], Node], argv: list[str] | None = None)
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+    import gc
+
+    gc.freeze()  # exit without the final collections over every live object (see entry_sim.cli)
     return 0
