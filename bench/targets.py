@@ -26,9 +26,8 @@ bench` could not install it) the two AMAT rows are skipped, not failed. The figu
 written as JSON (`bench/out/targets.json`, or `--json PATH`) to compare runs.
 
 Run: `python bench/targets.py [--repeats 3] [--json PATH]` from the project venv (`make bench`
-runs it first). About 3.5 minutes on 2 cores before the compiled kernel (3 min 37 s on
-2026-12-17 at load average 2-4.6), two thirds of it the three ros-processes entries; it shrinks
-as the stepping gets faster.
+runs it first). 70-90 s on 2 cores with the compiled kernel (69-91 s over four runs on
+2026-12-17; 3 min 37 s before it), most of it the three ros-processes entries.
 """
 
 from __future__ import annotations
