@@ -7,7 +7,7 @@ from pathlib import Path
 
 if __name__ == "__main__":
     here = Path(__file__).parent
-    runpy.run_path(str(here / "targets.py"), run_name="__main__")  # issue 12: ~3.5 min
+    runpy.run_path(str(here / "targets.py"), run_name="__main__")  # issue 12: ~1.5 min
     print()
     runpy.run_path(str(here / "performance.py"), run_name="__main__")
     print()
