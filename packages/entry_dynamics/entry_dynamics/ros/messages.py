@@ -104,16 +104,18 @@ def stamp_and_position_of_state(data: bytes) -> tuple[int, np.ndarray]:
 _SAMPLE_NAMES = tuple(f.name for f in fields(AtmosphereSample))
 
 
+def _freestream_rows(sample: AtmosphereSample) -> np.ndarray:
+    return np.array([[float(getattr(sample, name)) for name in topics.FREESTREAM_FIELDS]])
+
+
 def freestream_msg(time_ns: int, sample: AtmosphereSample) -> PointCloud2:
     """`/entry/freestream`: one row of `AtmosphereSample` fields (extrapolated as 0/1)."""
-    row = [float(getattr(sample, name)) for name in topics.FREESTREAM_FIELDS]
-    return encode_table(topics.FREESTREAM_FIELDS, np.array([row]), time_ns, topics.FRAME_NED)
+    return encode_table(topics.FREESTREAM_FIELDS, _freestream_rows(sample), time_ns, topics.FRAME_NED)
 
 
 def freestream_cdr(time_ns: int, sample: AtmosphereSample) -> bytes:
     """`/entry/freestream` serialized: the message `freestream_msg` builds."""
-    row = [float(getattr(sample, name)) for name in topics.FREESTREAM_FIELDS]
-    return encode_table_cdr(topics.FREESTREAM_FIELDS, np.array([row]), time_ns, topics.FRAME_NED)
+    return encode_table_cdr(topics.FREESTREAM_FIELDS, _freestream_rows(sample), time_ns, topics.FRAME_NED)
 
 
 def sample_of(msg: PointCloud2 | bytes) -> AtmosphereSample:
@@ -137,21 +139,22 @@ def _rib_index_columns(n_rib: int, n_node: int) -> tuple[np.ndarray, np.ndarray]
     return rib, node
 
 
-def rib_loads_msg(time_ns: int, loads_n: np.ndarray, x_m: np.ndarray, positions_m: np.ndarray) -> PointCloud2:
-    """`/entry/rib_loads`: one row per rib node (rib, node, x along rib, load, body position)."""
+def _rib_load_rows(loads_n: np.ndarray, x_m: np.ndarray, positions_m: np.ndarray) -> np.ndarray:
     n_rib, n_node = loads_n.shape
     rib, node = _rib_index_columns(n_rib, n_node)
     pos = positions_m.reshape(n_rib * n_node, 3)
-    rows = np.column_stack([rib, node, np.tile(x_m, n_rib), loads_n.reshape(-1), pos])
+    return np.column_stack([rib, node, np.tile(x_m, n_rib), loads_n.reshape(-1), pos])
+
+
+def rib_loads_msg(time_ns: int, loads_n: np.ndarray, x_m: np.ndarray, positions_m: np.ndarray) -> PointCloud2:
+    """`/entry/rib_loads`: one row per rib node (rib, node, x along rib, load, body position)."""
+    rows = _rib_load_rows(loads_n, x_m, positions_m)
     return encode_table(topics.RIB_LOAD_FIELDS, rows, time_ns, topics.FRAME_BODY)
 
 
 def rib_loads_cdr(time_ns: int, loads_n: np.ndarray, x_m: np.ndarray, positions_m: np.ndarray) -> bytes:
     """`/entry/rib_loads` serialized: the message `rib_loads_msg` builds."""
-    n_rib, n_node = loads_n.shape
-    rib, node = _rib_index_columns(n_rib, n_node)
-    pos = positions_m.reshape(n_rib * n_node, 3)
-    rows = np.column_stack([rib, node, np.tile(x_m, n_rib), loads_n.reshape(-1), pos])
+    rows = _rib_load_rows(loads_n, x_m, positions_m)
     return encode_table_cdr(topics.RIB_LOAD_FIELDS, rows, time_ns, topics.FRAME_BODY)
 
 
@@ -175,14 +178,20 @@ def loads_of(msg: PointCloud2 | bytes, n_rib: int, n_node: int) -> np.ndarray:
     return _grid(msg, topics.RIB_LOAD_FIELDS, "load_n", n_rib, n_node)
 
 
+def _rib_deflection_rows(
+    deflection_m: np.ndarray, slope_rad: np.ndarray, moment_nm: np.ndarray
+) -> np.ndarray:
+    n_rib, n_node = deflection_m.shape
+    rib, node = _rib_index_columns(n_rib, n_node)
+    return np.column_stack([rib, node, deflection_m.reshape(-1), slope_rad.reshape(-1),
+                            moment_nm.reshape(-1)])
+
+
 def rib_deflections_msg(
     time_ns: int, deflection_m: np.ndarray, slope_rad: np.ndarray, moment_nm: np.ndarray
 ) -> PointCloud2:
     """`/entry/rib_deflections`: one row per rib node (deflection, slope, bending moment)."""
-    n_rib, n_node = deflection_m.shape
-    rib, node = _rib_index_columns(n_rib, n_node)
-    rows = np.column_stack([rib, node, deflection_m.reshape(-1), slope_rad.reshape(-1),
-                            moment_nm.reshape(-1)])
+    rows = _rib_deflection_rows(deflection_m, slope_rad, moment_nm)
     return encode_table(topics.RIB_DEFLECTION_FIELDS, rows, time_ns, topics.FRAME_BODY)
 
 
@@ -190,10 +199,7 @@ def rib_deflections_cdr(
     time_ns: int, deflection_m: np.ndarray, slope_rad: np.ndarray, moment_nm: np.ndarray
 ) -> bytes:
     """`/entry/rib_deflections` serialized: the message `rib_deflections_msg` builds."""
-    n_rib, n_node = deflection_m.shape
-    rib, node = _rib_index_columns(n_rib, n_node)
-    rows = np.column_stack([rib, node, deflection_m.reshape(-1), slope_rad.reshape(-1),
-                            moment_nm.reshape(-1)])
+    rows = _rib_deflection_rows(deflection_m, slope_rad, moment_nm)
     return encode_table_cdr(topics.RIB_DEFLECTION_FIELDS, rows, time_ns, topics.FRAME_BODY)
 
 
