@@ -26,11 +26,11 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
 	$(BIN)/python -m ruff check packages tools tests bench
-	$(BIN)/python -m mypy packages/entry_mission/entry_mission packages/atmosphere/atmosphere packages/rib_structure/rib_structure packages/entry_dynamics/entry_dynamics tools/entry_sim
+	$(BIN)/python -m mypy packages/entry_mission/entry_mission packages/atmosphere/atmosphere packages/rib_structure/rib_structure packages/entry_dynamics/entry_dynamics tools/entry_sim bench
 
 lint: $(STAMP)
 	$(BIN)/python -m ruff check packages tools tests bench
-	$(BIN)/python -m mypy packages/entry_mission/entry_mission packages/atmosphere/atmosphere packages/rib_structure/rib_structure packages/entry_dynamics/entry_dynamics tools/entry_sim
+	$(BIN)/python -m mypy packages/entry_mission/entry_mission packages/atmosphere/atmosphere packages/rib_structure/rib_structure packages/entry_dynamics/entry_dynamics tools/entry_sim bench
 
 # AMAT (the peer 3-DOF code the bench compares with) pins numpy 1.26 / scipy 1.11, so it gets its
 # own venv; if it cannot be installed (offline), the bench says so and compares with our 3-DOF.

@@ -34,7 +34,7 @@ def _cloud(n_bytes: int) -> object:
     return msg
 
 
-def _node(name: str, lean: bool, **kwargs: object) -> Any:
+def _node(name: str, lean: bool, **kwargs: Any) -> Any:
     """A plain rclpy node, or (lean) one set up like the lockstep nodes: no parameter services."""
     import rclpy
     from entry_dynamics.ros.node_support import lean_node_options
