@@ -129,7 +129,7 @@ def ping_pong(round_trips: int, two_processes: bool, n_bytes: int = 2048, lean: 
         got.clear()
         start = time.perf_counter()
         if lean:  # wait as the lockstep stepper does: no timeout per spin, a steady tick instead
-            from entry_dynamics.ros.transport import TICK_S
+            from entry_dynamics.ros.direct_wait import TICK_S
             from rclpy.clock import Clock, ClockType
 
             node.create_timer(TICK_S, lambda: None, clock=Clock(clock_type=ClockType.STEADY_TIME))

@@ -20,6 +20,7 @@ import numpy as np
 import rclpy
 from entry_dynamics.ros import messages, topics
 from entry_dynamics.ros.dds_profile import use_quick_profile
+from entry_dynamics.ros.direct_wait import STARTUP_POLL_S
 from entry_dynamics.ros.errors import MessageError
 from entry_dynamics.ros.launcher import NodeProcess, ProcessLauncher
 from entry_dynamics.ros.node_support import drop_qos_event_handlers, lean_node_options
@@ -41,10 +42,6 @@ from entry_sim.runner import AltitudeProgress, RunResult, finish
 
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 use_quick_profile(os.environ)  # before this process creates its participant (rclpy.init)
-
-
-STARTUP_POLL_S = 0.01
-"""Start-up: the CLI polls the matched-publisher counts this often (graph queries, no sleep)."""
 
 
 class RunFailedError(EntrySimError):

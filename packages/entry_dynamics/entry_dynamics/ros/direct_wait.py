@@ -20,7 +20,12 @@ from rclpy.node import Node
 from rclpy.subscription import Subscription
 
 TICK_S = 0.05
-"""A direct wait returns after at most this long (to check deadlines and the context)."""
+"""A direct wait returns after at most this long, and the stepper's steady-clock timer fires
+this often, so that its untimed `spin_once` (which spares rclpy a timeout timer per call) wakes
+as often: either way a wait for an answer checks its deadline and the context at this rate."""
+STARTUP_POLL_S = 0.01
+"""The start-up barriers (the stepper's, and the ros-processes CLI's) poll the matched counts
+this often (graph queries; no fixed sleep)."""
 EXECUTOR_EVERY_S = 0.05
 """The executor still runs (once, without waiting) at least this often."""
 

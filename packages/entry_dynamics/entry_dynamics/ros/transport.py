@@ -39,7 +39,13 @@ from entry_dynamics.controller import Command, Sensors
 from entry_dynamics.coupling import Shape
 from entry_dynamics.errors import CommandError
 from entry_dynamics.ros import messages, topics
-from entry_dynamics.ros.direct_wait import EXECUTOR_EVERY_S, DirectWait, runs_alone
+from entry_dynamics.ros.direct_wait import (
+    EXECUTOR_EVERY_S,
+    STARTUP_POLL_S,
+    TICK_S,
+    DirectWait,
+    runs_alone,
+)
 from entry_dynamics.ros.errors import LockstepTimeoutError, MessageError
 from entry_dynamics.ros.node_support import drop_qos_event_handlers
 from entry_dynamics.ros.qos import SIM_QOS
@@ -49,12 +55,6 @@ from entry_dynamics.trajectory import StepRecord
 
 STARTUP_RESEND_S = 0.5
 """During step 0, a request is re-published this often until answered (late discovery)."""
-STARTUP_POLL_S = 0.01
-"""The start-up barrier polls the matched counts this often (graph queries; no fixed sleep)."""
-TICK_S = 0.05
-"""A steady-clock timer of the stepper fires this often, so that a wait for an answer (a
-`spin_once` without timeout, which spares rclpy a timeout timer per call) wakes at least this
-often to check its deadline."""
 
 
 @dataclass(frozen=True)
@@ -217,13 +217,10 @@ class RosTransport:
         middleware hands it to our reader at once. Taking it here, exactly as the executor's
         own take does (`Subscription.handle.take_message`), spares two wait-set builds per
         exchange: the one after the executor's guard wake-up, which follows every callback, and
-        the one that would find the answer. Answers that arrive later, as in ros-processes, come
-        through the executor and `_on_answer` as before.
+        the one that would find the answer. Answers from other processes are found by `_wait`
+        (the direct wait or the executor) and taken here or by the executor, into `_on_answer`.
         """
-        sub = self._answer_subs[topic]
-        with sub.handle:
-            while (taken := sub.handle.take_message(sub.msg_type, sub.raw)) is not None:
-                self._on_answer(topic, taken[0])
+        DirectWait.take(self._answer_subs[topic])  # its callback is `_on_answer(topic, ...)`
 
     def _on_answer(self, topic: str, msg: object) -> None:
         if isinstance(msg, bytes):
