@@ -540,22 +540,28 @@ def _resolve_paths(config: MissionConfig, base_dir: Path) -> MissionConfig:
     return config.model_copy(update={"atmosphere": atm, "aero": aero})
 
 
-def load_yaml(path: Path) -> dict[str, Any]:
-    """Read a mission YAML file into a dict; errors name the file."""
+def read_yaml(path: Path, what: str = "mission", error: type[ConfigError] = ConfigError) -> Any:
+    """The YAML document of the `what` file at `path` (any type); `error` (one line naming the
+    file, and the line for a syntax error) if it cannot be read, is not UTF-8 or not YAML."""
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as err:
-        raise ConfigError(one_line(f"{path}: cannot read mission file ({err.strerror})")) from None
+        raise error(one_line(f"{path}: cannot read {what} file ({err.strerror})")) from None
     except UnicodeDecodeError as err:
-        raise ConfigError(one_line(f"{path}: not UTF-8 text (byte {err.start})")) from None
+        raise error(one_line(f"{path}: not UTF-8 text (byte {err.start})")) from None
     try:
-        data = yaml.safe_load(text)
+        return yaml.safe_load(text)
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         where = f" line {mark.line + 1}" if mark is not None else ""
-        raise ConfigError(one_line(f"{path}{where}: not valid YAML")) from None
+        raise error(one_line(f"{path}{where}: not valid YAML")) from None
     except RecursionError:
-        raise ConfigError(one_line(f"{path}: nested too deeply to be a mission")) from None
+        raise error(one_line(f"{path}: nested too deeply to be a {what}")) from None
+
+
+def load_yaml(path: Path) -> dict[str, Any]:
+    """Read a mission YAML file into a dict; errors name the file."""
+    data = read_yaml(path)
     if data is None:
         data = {}
     if not isinstance(data, dict):

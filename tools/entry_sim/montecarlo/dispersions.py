@@ -30,8 +30,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-import yaml
-from entry_mission.config import MissionConfig, _Section, mission_from_dict, one_line
+from entry_mission.config import MissionConfig, _Section, mission_from_dict, one_line, read_yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from entry_sim.errors import DispersionError
@@ -299,16 +298,7 @@ def parse_dispersions(raw: Any, config: MissionConfig, origin: str = "dispersion
 
 def load_dispersions(path: Path, config: MissionConfig) -> list[Dispersion]:
     """Read and validate a dispersions YAML file against a mission."""
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as err:
-        raise DispersionError(one_line(f"{path}: cannot read dispersions file ({err.strerror})")) from None
-    try:
-        raw = yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f" line {mark.line + 1}" if mark is not None else ""
-        raise DispersionError(one_line(f"{path}{where}: not valid YAML")) from None
+    raw = read_yaml(path, "dispersions", DispersionError)
     return parse_dispersions(raw, config, origin=path.name)
 
 
