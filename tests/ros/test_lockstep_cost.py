@@ -105,6 +105,26 @@ def test_state_cdr_is_the_state_message() -> None:
     assert stamp == time_ns and np.array_equal(position, messages.position_of_state(other))
 
 
+def test_state_values_on_floats_are_the_array_functions() -> None:
+    """`/entry/state`'s float pose and twist against the readable numpy functions, over
+    latitudes and longitudes of every quadrant (past +-180 deg too) and random attitudes."""
+    from entry_dynamics.quaternion import from_dcm, multiply, normalize
+
+    rng = np.random.default_rng(7)
+    for _ in range(500):
+        y = np.zeros(st.STATE_SIZE)
+        y[st.R] = rng.uniform(3.39e6, 3.6e6)
+        y[st.LAT], y[st.LON] = rng.uniform(-1.57, 1.57), rng.uniform(-6.5, 6.5)
+        y[st.U], y[st.V], y[st.W] = rng.normal(size=3) * 3000.0
+        y[st.QUATERNION] = normalize(rng.normal(size=4))
+        position, q, velocity = messages._state_values(y)
+        assert position == tuple(st.position_planet_fixed_m(y))  # the atmosphere's bits
+        expected = multiply(from_dcm(st.dcm_ned_to_planet_fixed(y[st.LAT], y[st.LON]).T),
+                            y[st.QUATERNION])
+        np.testing.assert_allclose(q, expected, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(velocity, st.velocity_body(y), rtol=1e-14, atol=1e-10)
+
+
 def test_telemetry_and_rib_tables_cdr_are_the_messages() -> None:
     loads = np.arange(12.0).reshape(3, 4)
     x_m = np.linspace(0.0, 1.0, 4)
@@ -169,3 +189,33 @@ def test_startup_wait_ends_on_the_matched_counts_not_a_sleep() -> None:
     )
     _wait_for_peer_publishers(listener, executor, launcher, timeout_s=3600.0)  # type: ignore[arg-type]
     assert spins == [STARTUP_POLL_S] * 5  # five polls saw a missing publisher, the sixth none
+
+
+@pytest.mark.parametrize("names", [[], ["parachute"], ["rcs_torque_x", "rib_0", "rib_11", "a_longer_name_x"]])
+@pytest.mark.parametrize("frame", ["", "body_frd"])
+def test_joint_state_cdr_is_the_message_and_reads_rclpy_s(names: list[str], frame: str) -> None:
+    """`/entry/command` written as CDR decodes to `joint_state_msg`'s message (NaN velocity and
+    effort), and rclpy's serialization of it reads back in place."""
+    import math
+
+    from entry_dynamics.ros.table_cdr import joint_state_cdr, joint_state_of_cdr
+    from sensor_msgs.msg import JointState
+
+    positions = [0.25 * i - 1.0 for i in range(len(names))]
+    time_ns = 1_234_567_890_123
+    expected = messages.joint_state_msg(time_ns, names, positions, frame)
+    decoded = deserialize_message(joint_state_cdr(time_ns, frame, names, positions), JointState)
+    assert decoded.header == expected.header
+    assert list(decoded.name) == names and list(decoded.position) == positions
+    for values in (decoded.velocity, decoded.effort):
+        assert len(values) == len(names) and all(math.isnan(v) for v in values)
+    assert joint_state_of_cdr(serialize_message(expected)) == (time_ns, names, positions)
+    assert messages.joint_state_channels(expected) == (time_ns, names, positions)
+    # a name/position length mismatch reads as it is (the stepper rejects it by channel)
+    odd = messages.joint_state_msg(time_ns, names, positions, frame)
+    odd.position = [*positions, 9.0]
+    assert messages.joint_state_channels(serialize_message(odd)) == (time_ns, names, [*positions, 9.0])
+    with pytest.raises(ValueError, match="names but"):
+        joint_state_cdr(time_ns, frame, names, [*positions, 1.0])
+    with pytest.raises(MessageError, match="not a serialized JointState"):
+        messages.joint_state_channels(b"\x00\x00\x00")

@@ -29,6 +29,7 @@ from entry_dynamics.command_channels import channels_of_command
 from entry_dynamics.controller import command_of, load_controller, report_names_of
 from entry_dynamics.errors import CommandError, ControllerError
 from entry_dynamics.ros import messages, topics
+from entry_dynamics.ros.errors import MessageError
 from entry_dynamics.ros.node_support import (
     drop_qos_event_handlers,
     lean_node_options,
@@ -37,7 +38,6 @@ from entry_dynamics.ros.node_support import (
     spin_node_main,
 )
 from entry_dynamics.ros.qos import SIM_QOS
-from entry_dynamics.ros.table_codec import time_ns_of
 
 
 class AvionicsNode(Node):
@@ -63,18 +63,24 @@ class AvionicsNode(Node):
                 raise ControllerError("avionics node: give the controller or command_schedule parameter")
         self.controller = controller
         self.report_names = report_names_of(controller)
-        self._answers: dict[int, JointState] = {}
+        self._answers: dict[int, bytes] = {}
         self._pub = self.create_publisher(JointState, topics.COMMAND, SIM_QOS)
         self._status = self.create_publisher(String, topics.STATUS, SIM_QOS)
-        self.create_subscription(PointCloud2, topics.SENSORS, self._on_sensors, SIM_QOS)
+        # taken serialized and read with numpy; the command written as CDR (`table_cdr`)
+        self.create_subscription(PointCloud2, topics.SENSORS, self._on_sensors, SIM_QOS, raw=True)
         from entry_dynamics.ros.diagnostics import Diagnostics
 
         self.answered = self.errors = 0
         self.diagnostics = Diagnostics(self, self._diagnostics)
         drop_qos_event_handlers(self)  # lean lockstep node (node_support)
 
-    def _on_sensors(self, msg: PointCloud2) -> None:
-        time_ns = time_ns_of(msg.header.stamp)
+    def _on_sensors(self, msg: bytes) -> None:
+        try:
+            time_ns = messages.request_stamp_ns(msg, PointCloud2)
+        except MessageError as err:
+            report_request_error(self, self._status, -1, err)
+            self.errors += 1
+            return
         answer = self._answers.get(time_ns)
         if answer is None:
             try:
@@ -90,7 +96,7 @@ class AvionicsNode(Node):
     def _diagnostics(self) -> tuple[int, str, dict[str, object]]:
         return int(self.errors > 0), "commanding", {"commands": self.answered, "errors": self.errors}
 
-    def _answer(self, msg: PointCloud2, time_ns: int) -> JointState:
+    def _answer(self, msg: bytes, time_ns: int) -> bytes:
         sensors = messages.sensors_of(msg, self.n_rib)
         try:
             raw = self.controller.step(sensors)
@@ -100,7 +106,7 @@ class AvionicsNode(Node):
                                + (f": {text[0]}" if text else "")) from err
         command = command_of(raw, self.n_rib, sensors.step, self.report_names)
         names, values = channels_of_command(command)
-        return messages.joint_state_msg(time_ns, names, values, topics.FRAME_BODY)
+        return messages.joint_state_bytes(time_ns, names, values, topics.FRAME_BODY)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -38,19 +38,21 @@ class DirectWait:
 
         self.node = node
         self._wait_set: Any = _rclpy.WaitSet(capacity, 0, 0, 0, 0, 0, node.context.handle)
-        self._tick_ns = int(TICK_S * 1e9)
 
-    def wait(self, subscriptions: Sequence[Subscription]) -> None:
-        """Until a message is ready on one of `subscriptions`, at most TICK_S."""
+    def wait(self, subscriptions: Sequence[Subscription], timeout_s: float = TICK_S) -> list[Subscription]:
+        """Until a message is ready on one of `subscriptions`, at most `timeout_s` (s); returns
+        those with a message ready (a take on the others would find nothing: each costs a
+        round through rcl, so the callers take only these)."""
         wait_set = self._wait_set
         handles = [s.handle for s in subscriptions]
         for handle in handles:
             handle.__enter__()
         try:
             wait_set.clear_entities()
-            for handle in handles:
-                wait_set.add_subscription(handle)
-            wait_set.wait(self._tick_ns)
+            index = [wait_set.add_subscription(handle) for handle in handles]
+            wait_set.wait(int(timeout_s * 1e9))
+            return [s for i, s in zip(index, subscriptions, strict=True)
+                    if wait_set.is_ready("subscription", i)]
         finally:
             for handle in handles:
                 handle.__exit__(None, None, None)
@@ -92,6 +94,5 @@ def spin_reactive(node: Node, executor: Executor) -> None:
             ran = now
             executor.spin_once(timeout_sec=0.0)
             continue
-        waiter.wait(subscriptions)
-        for subscription in subscriptions:
+        for subscription in waiter.wait(subscriptions):
             DirectWait.take(subscription)

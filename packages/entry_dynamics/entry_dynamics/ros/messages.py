@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass, fields
 from functools import lru_cache
 from typing import TYPE_CHECKING
@@ -23,11 +24,19 @@ from std_msgs.msg import String
 from entry_dynamics import state as st
 from entry_dynamics.command_channels import sensor_columns, sensor_row, sensors_of_row
 from entry_dynamics.controller import Sensors
-from entry_dynamics.quaternion import from_dcm, multiply
+from entry_dynamics.quaternion import dcm_components
 from entry_dynamics.ros import topics
 from entry_dynamics.ros.errors import MessageError
 from entry_dynamics.ros.marker_cdr import triangle_list_cdr
-from entry_dynamics.ros.table_cdr import encode_table_cdr, imu_cdr, odometry_cdr, odometry_position
+from entry_dynamics.ros.table_cdr import (
+    encode_table_cdr,
+    imu_cdr,
+    joint_state_cdr,
+    joint_state_of_cdr,
+    odometry_cdr,
+    odometry_position,
+    stamp_ns_of,
+)
 from entry_dynamics.ros.table_codec import decode_table, encode_table, stamp_of, time_ns_of
 from entry_dynamics.trajectory import COLUMNS, StepRecord
 
@@ -40,14 +49,36 @@ def clock_msg(time_ns: int) -> Clock:
     return Clock(clock=stamp_of(time_ns))
 
 
-def _state_values(y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+Vec3 = tuple[float, float, float]
+
+
+def _state_values(y: np.ndarray) -> tuple[Vec3, tuple[float, float, float, float], Vec3]:
     """Planet-fixed position (m), body orientation relative to mars_fixed (w, x, y, z) and
-    planet-relative velocity in body axes (m/s) of a state vector."""
-    p = st.position_planet_fixed_m(y)
-    # body relative to mars_fixed = (ned relative to mars_fixed) * (body relative to ned)
-    q_fixed_ned = from_dcm(st.dcm_ned_to_planet_fixed(float(y[st.LAT]), float(y[st.LON])).T)
-    q = multiply(q_fixed_ned, y[st.QUATERNION])
-    return p, q, st.velocity_body(y)
+    planet-relative velocity in body axes (m/s) of a state vector, on plain floats (every
+    step's `/entry/state`; `tests/ros/test_lockstep_cost.py` checks them against
+    `state.position_planet_fixed_m`, `quaternion.from_dcm`/`multiply` and `state.velocity_body`).
+
+    The position takes `state.position_planet_fixed_m`'s operations (the atmosphere node's
+    altitude must be the direct transport's bits). NED relative to mars_fixed is the turn about
+    z by the longitude, then about the new y by -(latitude + 90 deg): the quaternion
+    (cos b cos a, -sin b sin a, cos b sin a, sin b cos a), a = -(lat + pi/2) / 2, b = lon / 2.
+    """
+    r, lat, lon = float(y[st.R]), float(y[st.LAT]), float(y[st.LON])
+    u, v, w = float(y[st.U]), float(y[st.V]), float(y[st.W])
+    b0, b1, b2, b3 = float(y[st.E0]), float(y[st.E1]), float(y[st.E2]), float(y[st.E3])
+    cos_lat = math.cos(lat)
+    position = (r * (cos_lat * math.cos(lon)), r * (cos_lat * math.sin(lon)), r * math.sin(lat))
+    a, b = -0.5 * (lat + 0.5 * math.pi), 0.5 * lon
+    ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
+    a0, a1, a2, a3 = cb * ca, -sb * sa, cb * sa, sb * ca
+    if a0 < 0.0:  # e0 >= 0, as quaternion.from_dcm gives it
+        a0, a1, a2, a3 = -a0, -a1, -a2, -a3
+    q = (a0 * b0 - a1 * b1 - a2 * b2 - a3 * b3, a0 * b1 + a1 * b0 + a2 * b3 - a3 * b2,
+         a0 * b2 - a1 * b3 + a2 * b0 + a3 * b1, a0 * b3 + a1 * b2 - a2 * b1 + a3 * b0)
+    c = dcm_components(b0, b1, b2, b3)
+    velocity = (c[0] * u + c[1] * v + c[2] * w, c[3] * u + c[4] * v + c[5] * w,
+                c[6] * u + c[7] * v + c[8] * w)
+    return position, q, velocity
 
 
 def state_msg(time_ns: int, y: np.ndarray) -> Odometry:
@@ -61,13 +92,11 @@ def state_msg(time_ns: int, y: np.ndarray) -> Odometry:
     msg.header.frame_id = topics.FRAME_MARS_FIXED
     msg.child_frame_id = topics.FRAME_BODY
     p, q, vb = _state_values(y)
-    msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z = (
-        float(p[0]), float(p[1]), float(p[2]),
-    )
+    msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z = p
     o = msg.pose.pose.orientation
-    o.w, o.x, o.y, o.z = (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
+    o.w, o.x, o.y, o.z = q
     t = msg.twist.twist
-    t.linear.x, t.linear.y, t.linear.z = (float(vb[0]), float(vb[1]), float(vb[2]))
+    t.linear.x, t.linear.y, t.linear.z = vb
     t.angular.x, t.angular.y, t.angular.z = (float(y[st.P_RAD_S]), float(y[st.Q_RAD_S]),
                                              float(y[st.R_RAD_S]))
     return msg
@@ -77,9 +106,7 @@ def state_cdr(time_ns: int, y: np.ndarray) -> bytes:
     """`/entry/state` serialized (`table_cdr.odometry_cdr`): the message `state_msg` builds."""
     p, q, vb = _state_values(y)
     return odometry_cdr(
-        time_ns, topics.FRAME_MARS_FIXED, topics.FRAME_BODY,
-        (float(p[0]), float(p[1]), float(p[2])), (float(q[1]), float(q[2]), float(q[3]), float(q[0])),
-        (float(vb[0]), float(vb[1]), float(vb[2])),
+        time_ns, topics.FRAME_MARS_FIXED, topics.FRAME_BODY, p, (q[1], q[2], q[3], q[0]), vb,
         (float(y[st.P_RAD_S]), float(y[st.Q_RAD_S]), float(y[st.R_RAD_S])),
     )
 
@@ -336,6 +363,42 @@ def joint_state_msg(time_ns: int, names: list[str], positions: list[float], fram
     msg.velocity = [math.nan] * len(msg.position)
     msg.effort = [math.nan] * len(msg.position)
     return msg
+
+
+def joint_state_bytes(time_ns: int, names: Sequence[str], positions: Sequence[float], frame_id: str) -> bytes:
+    """The message `joint_state_msg` builds, serialized (`table_cdr.joint_state_cdr`)."""
+    return joint_state_cdr(time_ns, frame_id, names, positions)
+
+
+def joint_state_channels(msg: JointState | bytes) -> tuple[int, list[str], list[float]]:
+    """(stamp ns, name, position) of a JointState, given as a message or serialized (read
+    with `table_cdr.joint_state_of_cdr`, or deserialized when it is not in a layout that reads;
+    MessageError if it is not a JointState at all)."""
+    if isinstance(msg, bytes | bytearray | memoryview):
+        fast = joint_state_of_cdr(bytes(msg))
+        if fast is not None:
+            return fast
+        from rclpy.serialization import deserialize_message
+
+        try:
+            msg = deserialize_message(bytes(msg), JointState)
+        except Exception as err:  # any failure is a malformed message
+            raise MessageError(f"not a serialized JointState ({type(err).__name__}: {err})") from None
+    return time_ns_of(msg.header.stamp), list(msg.name), list(msg.position)
+
+
+def request_stamp_ns(data: bytes, kind: type) -> int:
+    """The header stamp (ns) of a serialized request of message type `kind` (read in place, or
+    deserialized when it is not plain little-endian CDR; MessageError if it does not read)."""
+    stamp = stamp_ns_of(data)
+    if stamp is not None:
+        return stamp
+    from rclpy.serialization import deserialize_message
+
+    try:
+        return time_ns_of(deserialize_message(data, kind).header.stamp)
+    except Exception as err:  # any failure is a malformed message
+        raise MessageError(f"not a serialized {kind.__name__} ({type(err).__name__}: {err})") from None
 
 
 @lru_cache(maxsize=16)

@@ -200,3 +200,74 @@ def imu_cdr(
     _VECTOR3.pack_into(buf, offset + 8 * 13, *angular)
     _VECTOR3.pack_into(buf, offset + 8 * 25, *linear)
     return bytes(buf)
+
+
+@lru_cache(maxsize=16)
+def _joint_state_template(frame_id: str, names: tuple[str, ...]) -> tuple[bytes, int, struct.Struct]:
+    """sensor_msgs/JointState with a zero stamp, `names`, zero positions and NaN velocity and
+    effort; the offset of the positions and their packer."""
+    n = len(names)
+    w = _Writer()
+    w.pack("iI", 4, 0, 0)
+    w.string(frame_id)
+    w.pack("I", 4, n)
+    for name in names:
+        w.string(name)
+    w.pack("I", 4, n)
+    w.align(8)
+    offset = len(w.buf)
+    w.pack(f"{n}d", 8, *([0.0] * n))
+    for _ in range(2):  # velocity, effort
+        w.pack("I", 4, n)
+        w.pack(f"{n}d", 8, *([float("nan")] * n))
+    return bytes(w.buf), offset, struct.Struct(f"<{n}d")
+
+
+def joint_state_cdr(time_ns: int, frame_id: str, names: Sequence[str], positions: Sequence[float]) -> bytes:
+    """Serialized sensor_msgs/JointState: `names` and `positions`, velocity and effort NaN (the
+    message `messages.joint_state_msg` builds)."""
+    template, offset, packer = _joint_state_template(frame_id, tuple(names))
+    if len(positions) != len(names):
+        raise ValueError(f"{len(names)} names but {len(positions)} positions")
+    buf = bytearray(template)
+    sec, nanosec = divmod(int(time_ns), 1_000_000_000)
+    _STAMP.pack_into(buf, 4, sec, nanosec)
+    packer.pack_into(buf, offset, *positions)
+    return bytes(buf)
+
+
+def joint_state_of_cdr(data: bytes) -> tuple[int, list[str], list[float]] | None:
+    """(stamp ns, name, position) of a serialized sensor_msgs/JointState (little endian, any
+    lengths: a mismatched name/position length is the caller's to reject); None for anything
+    this cannot read (the caller then deserializes it)."""
+    try:
+        if data[:4] != _ENCAPSULATION:
+            return None
+        sec, nanosec = _STAMP.unpack_from(data, 4)
+        pos = 12
+        (n_frame,) = _U32.unpack_from(data, pos)
+        pos += 4 + n_frame
+        names: list[str] = []
+        pos += (-(pos - 4)) % 4
+        (n_names,) = _U32.unpack_from(data, pos)
+        pos += 4
+        if n_names > len(data):
+            return None
+        for _ in range(n_names):
+            pos += (-(pos - 4)) % 4
+            (n,) = _U32.unpack_from(data, pos)
+            if n < 1 or data[pos + 4 + n - 1] != 0:
+                return None
+            names.append(data[pos + 4:pos + 4 + n - 1].decode())
+            pos += 4 + n
+        pos += (-(pos - 4)) % 4
+        (n_pos,) = _U32.unpack_from(data, pos)
+        pos += 4
+        if n_pos:
+            pos += (-(pos - 4)) % 8
+        if len(data) < pos + 8 * n_pos:
+            return None
+        positions = list(struct.unpack_from(f"<{n_pos}d", data, pos))
+        return sec * 1_000_000_000 + nanosec, names, positions
+    except (struct.error, IndexError, UnicodeDecodeError):
+        return None

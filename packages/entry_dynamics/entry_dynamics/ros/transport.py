@@ -172,10 +172,9 @@ class RosTransport:
         if command_policy:
             types[topics.COMMAND] = JointState
         self._answers: dict[str, dict[int, object]] = {topic: {} for topic in types}
-        # the tables are taken serialized and read with numpy (`table_cdr`); commands as messages
+        # the answers are taken serialized and read in place (`table_cdr`)
         self._answer_subs: dict[str, Subscription] = {
-            topic: node.create_subscription(kind, topic, self._answer_callback(topic), SIM_QOS,
-                                            raw=topic != topics.COMMAND)
+            topic: node.create_subscription(kind, topic, self._answer_callback(topic), SIM_QOS, raw=True)
             for topic, kind in types.items()
         }
         self._stale: dict[str, int | None] = {topic: None for topic in self._answers}
@@ -184,7 +183,7 @@ class RosTransport:
         self._status_sub = node.create_subscription(String, topics.STATUS, self._on_status, SIM_QOS)
         self._direct: DirectWait | None = None
         self._executor_ran = time.monotonic()
-        self.pacer = Pacer(real_time_factor, self._spin)
+        self.pacer = Pacer(real_time_factor, self._pace)
         self._consumed_ns = -1
         self._tick = node.create_timer(TICK_S, _wake, clock=RclpyClock(clock_type=ClockType.STEADY_TIME))
         drop_qos_event_handlers(node)
@@ -259,9 +258,14 @@ class RosTransport:
         deadline = start + self.timeout_s
         next_resend = start + STARTUP_RESEND_S
         self._stale[peer.answer_topic] = None
+        answer_sub = self._answer_subs[peer.answer_topic]
+        # what the last wait found ready (None: unknown, take); across processes the direct
+        # wait says, so a reader is taken from only when it has something
+        ready: list[Subscription] | None = [] if self._alone() else None
         while True:
             self._check_peer_errors(step, time_ns)
-            self._take_delivered(peer.answer_topic)
+            if ready is None or answer_sub in ready:
+                self._take_delivered(peer.answer_topic)
             if time_ns in store:
                 return store.pop(time_ns)
             later = sorted(s for s in store if s > time_ns)
@@ -282,26 +286,51 @@ class RosTransport:
             if resend is not None and now >= next_resend:
                 resend()
                 next_resend = now + STARTUP_RESEND_S
-            self._wait(peer.answer_topic)
+            ready = self._wait_on([answer_sub], None)
 
-    def _wait(self, topic: str) -> None:
-        """Wait for something to arrive, at most about TICK_S.
+    def _wait_on(
+        self, subscriptions: list[Subscription], timeout_s: float | None
+    ) -> list[Subscription] | None:
+        """Wait for something to arrive on `subscriptions` (or `/entry/status`, taken here), at
+        most `timeout_s` (None: about TICK_S); returns those of `subscriptions` with a message
+        ready, or None when it cannot tell (the executor ran: take them all). The caller takes.
 
         In one process the peers answer inside our executor (their callbacks run in its
         `spin_once`, which returns after one callback; the tick bounds the wait). With the peers
-        in other processes the wait is on the readers of `topic` and `/entry/status` alone
-        (`direct_wait`); the executor still runs every EXECUTOR_EVERY_S.
+        in other processes the wait is on these readers alone (`direct_wait`); the executor
+        still runs every EXECUTOR_EVERY_S.
         """
         now = time.monotonic()
-        if now - self._executor_ran < EXECUTOR_EVERY_S and runs_alone(self.executor, self.node):
+        if now - self._executor_ran < EXECUTOR_EVERY_S and self._alone():
             if self._direct is None:
                 self._direct = DirectWait(self.node, 2)
-            self._direct.wait([self._answer_subs[topic], self._status_sub])
-            DirectWait.take(self._status_sub)  # the answer is taken by the caller
+            ready = self._direct.wait([*subscriptions, self._status_sub],
+                                      TICK_S if timeout_s is None else timeout_s)
+            if ready and ready[-1] is self._status_sub:
+                DirectWait.take(self._status_sub)
+                ready.pop()
             if self.node.context.ok():
-                return
+                return ready
         self._executor_ran = now
-        self.executor.spin_once()  # (after a shutdown this raises as the executor always does)
+        # (after a shutdown this raises as the executor always does)
+        if timeout_s is None:
+            self.executor.spin_once()
+        else:
+            self.executor.spin_once(timeout_sec=timeout_s)
+        return None
+
+    def _alone(self) -> bool:
+        """True when the stepper's node is alone in its executor (its peers in other processes)."""
+        return runs_alone(self.executor, self.node)
+
+    def _pace(self, timeout_s: float) -> None:
+        """The pacer's wait (at most `timeout_s`): commands arriving meanwhile are taken as they
+        come (`hold`), on the direct wait when the peers are in other processes, so the wait
+        costs no executor rounds."""
+        command = self._answer_subs.get(topics.COMMAND)
+        ready = self._wait_on([] if command is None else [command], timeout_s)
+        if command is not None and (ready is None or command in ready):
+            DirectWait.take(command)
 
     def _forget_before(self, time_ns: int) -> None:
         self._consumed_ns = time_ns - 1
@@ -455,7 +484,9 @@ class RosTransport:
         if self.command_policy == "lockstep":
             answer = self._await(AVIONICS, time_ns, step, send if step == 0 else None)
             return self._command_of(answer, step, time_ns, act)
-        self._spin(0.0)  # hold: take what has arrived, never wait
+        if not self._alone():
+            self._spin(0.0)  # in one process the avionics node answers inside our executor
+        # hold: take what has arrived, never wait
         self._take_delivered(topics.COMMAND)
         store = self._answers[topics.COMMAND]
         due = [s for s in store if s <= time_ns]
@@ -474,14 +505,13 @@ class RosTransport:
         return command
 
     def _command_of(self, msg: object, step: int, time_ns: int, act: ActuatorSet) -> Command:
-        names = list(msg.name)  # type: ignore[attr-defined]
-        positions = list(msg.position)  # type: ignore[attr-defined]
         try:
+            _stamp, names, positions = messages.joint_state_channels(msg)
             return command_of_channels(
                 names, positions, act.n_rib, step, act.requested_torque_nm, act.requested_offset_m,
                 act.requested_hinge_rad, self.report_names,
             )
-        except CommandError as err:
+        except (CommandError, MessageError) as err:  # malformed commands never kill the node
             text = f"{topics.COMMAND} rejected: {err}"
             self.rejected_commands.append(text)
             self._status.publish(messages.status_msg(
