@@ -254,6 +254,80 @@ def test_rk4_step_is_the_integrator_with_the_loops_stages(mesh: SurfaceMesh) -> 
                                kernel.planet_array(MARS), out)
 
 
+@pytest.mark.parametrize("deployed", [False, True])
+def test_rk4_actuated_is_the_integrator_with_the_actuators_loads(mesh: SurfaceMesh, deployed: bool) -> None:
+    """The RCS torque lagging toward its command and the inflating parachute, at each RK4 stage
+    time, against `ActuatorSet.loads` and `integrator.rk4_step` on the numpy stage."""
+    from entry_dynamics.actuation import ActuatorSet, Deployment
+    from entry_dynamics.actuators import ParachuteModel, Plant, RcsModel
+
+    rng = np.random.default_rng(22)
+    panels = panel_geometry(mesh.vertices_m, mesh.triangles)
+    packed = NewtonianPanels(panels)
+    env = _env()
+    cg, mass = np.array([-2.0, 0.01, 0.02]), 5e4
+    inertia = np.diag([9e5, 6e5, 6.1e5]) + 2e3
+    terms = np.array(inertia_terms(inertia))
+    chute = ParachuteModel(21.5, 0.6, 1.0, (-3.0, 0.1, -0.05))
+    act = ActuatorSet(Plant(rcs=RcsModel((2e4, 2e4, 2e4), 0.1, 220.0, 2.0, 500.0, (0.0, 0.0, 0.0)),
+                            parachute=chute), mesh.n_rib, 0.05)
+    act.torque_nm, act.torque_cmd_nm = np.array([1e3, -5e3, 2e2]), np.array([-2e4, 1e4, 0.0])
+    t0 = 12.35
+    if deployed:  # deployed 0.5 s before the step: the drag area ramps up across it
+        act.deployment = Deployment(step=0, time_ns=11_850_000_000, by="command")
+
+    def rhs(t: float, yy: Array) -> Array:  # the numpy reference of one actuated stage
+        density, sound = env.held_density_sound(yy[st.R] - MARS.radius_m)
+        v = dcm_ned_to_body(yy[st.QUATERNION]) @ yy[st.U : st.W + 1]
+        speed = float(np.linalg.norm(v))
+        q_pa = 0.5 * density * speed**2
+        loads = newtonian_loads(panels, v, q_pa, cp_max_rayleigh(speed / sound, env.gamma), cg)
+        rcs, para = act.loads(t, t - t0, *v.tolist(), q_pa, tuple(cg.tolist()))
+        force = loads.force_body_n + np.array(rcs[:3]) + np.array(para[:3])
+        moment = loads.moment_body_nm + np.array(rcs[3:]) + np.array(para[3:])
+        return derivatives(yy, force, moment, mass, inertia, MARS)
+
+    from entry_dynamics.coupling import CouplingLoop as Loop
+
+    params = Loop._actuation(None, act)  # type: ignore[arg-type]  # uses only its argument
+    assert params[7] == (1.0 if deployed else 0.0)
+    y = _state(rng)
+    want = rk4_step(rhs, t0, y, 0.05)
+    out = np.empty(13)
+    assert kernel.rk4_actuated(y, rhs(t0, y), 0.05, t0, kernel.env_array(env), MARS.radius_m, 1.0,
+                               packed.normals, packed.load_matrix, cg, mass, terms,
+                               kernel.planet_array(MARS), params, out)
+    for part in (slice(0, 3), slice(3, 6), slice(6, 10), slice(10, 13)):
+        close(out[part], want[part])
+    # idle actuators: the unactuated step's bits
+    idle, plain = np.empty(13), np.empty(13)
+    k1 = rhs(t0, y)
+    kernel.rk4_actuated(y, k1, 0.05, t0, kernel.env_array(env), MARS.radius_m, 1.0, packed.normals,
+                        packed.load_matrix, cg, mass, terms, kernel.planet_array(MARS),
+                        np.zeros(kernel.ACT_SIZE), idle)
+    kernel.rk4_step(y, k1, 0.05, kernel.env_array(env), MARS.radius_m, 1.0, packed.normals,
+                    packed.load_matrix, cg, mass, terms, kernel.planet_array(MARS), plain)
+    assert np.array_equal(idle, plain)
+
+
+def test_add_point_masses_is_with_point_masses() -> None:
+    from entry_dynamics.mass import MassProperties, with_point_masses
+
+    rng = np.random.default_rng(5)
+    props = MassProperties(5e4, np.array([-1.9, 0.01, -0.02]), np.diag([9e5, 6e5, 6.1e5]) + 1e3)
+    for n in (1, 2, 3):
+        masses, points = rng.uniform(-80.0, 80.0, n), rng.normal(0.0, 3.0, (n, 3))
+        want = with_point_masses(props, masses, points)
+        cg, inertia = np.empty(3), np.empty((3, 3))
+        total = kernel.add_point_masses(props.mass_kg, props.cg_body_m, props.inertia_kgm2, masses,
+                                        points, cg, inertia)
+        assert total == pytest.approx(want.mass_kg, rel=REL)
+        close(cg, want.cg_body_m)
+        close(inertia, want.inertia_kgm2)
+    assert kernel.add_point_masses(1.0, props.cg_body_m, props.inertia_kgm2, np.array([-2.0]),
+                                   np.zeros((1, 3)), cg, inertia) == -1.0  # rejected by the caller
+
+
 def test_record_row_is_the_numpy_step_record() -> None:
     from entry_mission.build import atmosphere_of, build
     from entry_sim import missions
@@ -291,9 +365,14 @@ def _run(name: str, overrides: list[str], compiled: bool) -> tuple[Any, Coupling
 
     built = build(missions.get(name, overrides))
     solver = built.ribs.deflections if built.ribs is not None else None
+    controller = None
+    if built.plant is not None and built.plant.any:
+        from entry_dynamics.reference_avionics import ReferenceAvionics
+
+        controller = ReferenceAvionics(dict(built.config.controller))
     loop = CouplingLoop(built.vehicle, built.settings, built.y0,
                         DirectTransport(built.planet, atmosphere_of(built.config), solver, None),
-                        plant=built.plant, compiled=compiled)
+                        plant=built.plant, controller=controller, compiled=compiled)
     trajectory = loop.run()
     return summary_of(built, trajectory), loop
 
@@ -302,6 +381,11 @@ def _run(name: str, overrides: list[str], compiled: bool) -> tuple[Any, Coupling
     ("human-cargo", []),
     ("human-cargo", ["vehicle.ribs.load_transfer=split", "entry.flight_path_angle_deg=-11.5",
                      "atmosphere.perturbation.sigma=0.05"]),
+    # actuated and flown: RCS (its propellant moving the CG), turned ribs and, deployed early
+    # here at Mach 28, the parachute
+    (str(Path(__file__).resolve().parents[2] / "examples/avionics/human-cargo-avionics.yaml"),
+     ["vehicle.ribs.elements=5", "simulation.dt_s=0.1", "simulation.stop_altitude_m=60000",
+      "controller.deploy_mach=28"]),
 ])
 def test_a_whole_entry_compiled_matches_the_numpy_reference(name: str, overrides: list[str]) -> None:
     kernel.warm_up()

@@ -321,7 +321,15 @@ class CouplingLoop:
             self._mass = mass_properties(self.vehicle.mass, node_positions_m)
         if self.actuators is not None and self.actuators.changes_mass:
             masses, points = self.actuators.mass_points()
-            if masses.size:
+            if masses.size and self.compiled:
+                cg_out, inertia_out = np.empty(3), np.empty((3, 3))
+                total = kernel.add_point_masses(self._mass.mass_kg, self._mass.cg_body_m,
+                                                self._mass.inertia_kgm2, masses, points, cg_out,
+                                                inertia_out)
+                if not total > 0.0:
+                    with_point_masses(self._mass, masses, points)  # raises, naming the mass
+                self._mass = MassProperties(mass_kg=total, cg_body_m=cg_out, inertia_kgm2=inertia_out)
+            elif masses.size:
                 self._mass = with_point_masses(self._mass, masses, points)
             self._total_mass_kg = self._mass.mass_kg
         cx, cy, cz = self._mass.cg_body_m.tolist()
@@ -422,6 +430,18 @@ class CouplingLoop:
         flow = self._flow(s, env, y)
         total, _chute = self._actuated_loads(flow, t_s, t_s - t0_s)
         return self._derivative(y, s, flow, total)
+
+    def _actuation(self, act: ActuatorSet) -> np.ndarray:
+        """The actuators over this step as `kernel.rk4_actuated` takes them (`kernel.ACT_SIZE`)."""
+        out = np.zeros(kernel.ACT_SIZE)
+        rcs, chute = act.plant.rcs, act.plant.parachute
+        if rcs is not None:
+            out[0:3], out[3:6], out[6] = act.torque_nm, act.torque_cmd_nm, rcs.time_constant_s
+        if chute is not None and act.deployment is not None:
+            out[7:12] = (1.0, act.deployment.time_ns * 1e-9, chute.inflation_time_s,
+                         chute.drag_coefficient, chute.area_m2)
+            out[12:15] = chute.attachment_body_m
+        return out
 
     def _deform(self, deflection: np.ndarray) -> None:
         """Deform the skirt (and the hinge offsets, if actuated) and update panels and mass."""
@@ -567,6 +587,17 @@ class CouplingLoop:
         t0 = time_ns * 1e-9
         if act is None and self.compiled and self._kernel_panels:
             self.y = self._rk4(y, first, self._env_array(env))
+            self.step_index = k + 1
+            return record
+        if act is not None and self.compiled and self._kernel_panels:
+            self.y = np.empty(st.STATE_SIZE)
+            if not kernel.rk4_actuated(y, first, self.settings.dt_ns * 1e-9, t0, self._env_array(env),
+                                       self._radius_m, self.settings.pressure_scale, self._normals,
+                                       self._load_matrix, self._cg_arr, self._total_mass_kg,
+                                       self._inertia_arr, self._planet_arr, self._actuation(act),
+                                       self.y):
+                _renormalize(self.y, st.QUATERNION)  # raises NumericalError naming the norm
+            act.advance()
             self.step_index = k + 1
             return record
         if act is None:

@@ -270,6 +270,136 @@ def rk4_step(
     return renormalize(out)
 
 
+ACT_SIZE = 15
+"""actuation of :func:`rk4_actuated` (`coupling.CouplingLoop._actuation`): the RCS torque at
+the step's start (3, N m) and its held command (3), the lag's time constant (s), then the
+parachute: deployed (1.0, else 0.0), its deployment time (s), inflation time (s), CD, reference
+area (m^2) and attachment point (3, body frame, m)."""
+
+
+@njit
+def lag_value(a0: float, c: float, h_s: float, tau_s: float) -> float:
+    """`actuators.lag_value`: the first-order lag from `a0` toward `c` after `h_s` s."""
+    if tau_s <= 0.0:
+        return c
+    return c + (a0 - c) * math.exp(-h_s / tau_s)
+
+
+@njit
+def actuated_stage(
+    y: np.ndarray, t_s: float, t0_s: float, env: np.ndarray, radius_m: float,
+    pressure_scale: float, normals: np.ndarray, load_matrix: np.ndarray, cg: np.ndarray,
+    mass_kg: float, inertia: np.ndarray, planet: np.ndarray, act: np.ndarray, flow: np.ndarray,
+    loads: np.ndarray, out: np.ndarray,
+) -> None:
+    """:func:`stage` with the actuators' loads at time `t_s` of the step that began at `t0_s`:
+    the RCS torque lagging toward its command (`ActuatorSet.torque_at`) and the parachute's
+    drag through its attachment point (`actuators.parachute_loads` at `inflation_fraction`),
+    added as `CouplingLoop._actuated_loads` adds them ((aero + RCS) + parachute)."""
+    flow_state(y, env, radius_m, pressure_scale, True, flow)
+    force_moment(normals, load_matrix, flow, cg, loads)
+    h_s = t_s - t0_s
+    tau = act[6]
+    tx = lag_value(act[0], act[3], h_s, tau)
+    ty = lag_value(act[1], act[4], h_s, tau)
+    tz = lag_value(act[2], act[5], h_s, tau)
+    px = py = pz = qx = qy = qz = 0.0
+    if act[7] > 0.0:
+        since = t_s - act[8]
+        inflation = 0.0 if since <= 0.0 else min(1.0, since / act[9])
+        vx, vy, vz = flow[9], flow[10], flow[11]
+        speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+        if not (inflation <= 0.0 or speed == 0.0):
+            k = -inflation * act[10] * act[11] * flow[Q] / speed
+            px, py, pz = k * vx, k * vy, k * vz
+            rx, ry, rz = act[12] - cg[0], act[13] - cg[1], act[14] - cg[2]
+            qx, qy, qz = ry * pz - rz * py, rz * px - rx * pz, rx * py - ry * px
+    loads[0] = (loads[0] + 0.0) + px
+    loads[1] = (loads[1] + 0.0) + py
+    loads[2] = (loads[2] + 0.0) + pz
+    loads[3] = (loads[3] + tx) + qx
+    loads[4] = (loads[4] + ty) + qy
+    loads[5] = (loads[5] + tz) + qz
+    derivative(y, flow, loads, mass_kg, inertia, planet, out)
+
+
+@njit
+def rk4_actuated(
+    y0: np.ndarray, k1: np.ndarray, h: float, t0_s: float, env: np.ndarray, radius_m: float,
+    pressure_scale: float, normals: np.ndarray, load_matrix: np.ndarray, cg: np.ndarray,
+    mass_kg: float, inertia: np.ndarray, planet: np.ndarray, act: np.ndarray, out: np.ndarray,
+) -> bool:
+    """:func:`rk4_step` of a Modified Newtonian vehicle with actuators (`act`, ACT_SIZE): the
+    stages at t0 + h/2, t0 + h/2 and t0 + h are :func:`actuated_stage`'s, as
+    `integrator.rk4_step` calls them. False if the quaternion could not be renormalised."""
+    n = y0.shape[0]
+    half = 0.5 * h
+    flow = np.empty(FLOW_SIZE)
+    loads = np.empty(6)
+    k2 = np.empty(n)
+    k3 = np.empty(n)
+    k4 = np.empty(n)
+    yt = np.empty(n)
+    for i in range(n):
+        yt[i] = y0[i] + half * k1[i]
+    actuated_stage(yt, t0_s + half, t0_s, env, radius_m, pressure_scale, normals, load_matrix, cg,
+                   mass_kg, inertia, planet, act, flow, loads, k2)
+    for i in range(n):
+        yt[i] = y0[i] + half * k2[i]
+    actuated_stage(yt, t0_s + half, t0_s, env, radius_m, pressure_scale, normals, load_matrix, cg,
+                   mass_kg, inertia, planet, act, flow, loads, k3)
+    for i in range(n):
+        yt[i] = y0[i] + h * k3[i]
+    actuated_stage(yt, t0_s + h, t0_s, env, radius_m, pressure_scale, normals, load_matrix, cg,
+                   mass_kg, inertia, planet, act, flow, loads, k4)
+    sixth = h / 6.0
+    for i in range(n):
+        out[i] = y0[i] + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
+    return renormalize(out)
+
+
+@njit
+def add_point_masses(
+    mass_kg: float, cg: np.ndarray, inertia: np.ndarray, masses: np.ndarray, points: np.ndarray,
+    cg_out: np.ndarray, inertia_out: np.ndarray,
+) -> float:
+    """`mass.with_point_masses`: point masses (n,) kg (negative: removed) at `points` (n, 3) m
+    added to a body of `mass_kg` with `cg` (3,) and `inertia` (3, 3) about it; the new CG and
+    inertia about it into `cg_out` and `inertia_out`. Returns the new mass (the caller rejects
+    one that is not positive; the outputs are then not written)."""
+    total = mass_kg
+    for i in range(masses.shape[0]):
+        total += masses[i]
+    if not total > 0.0:
+        return total
+    c = np.empty(3)
+    for a in range(3):
+        acc = mass_kg * cg[a]
+        for i in range(masses.shape[0]):
+            acc += masses[i] * points[i, a]
+        c[a] = acc / total
+    d = np.empty(3)
+    for a in range(3):
+        d[a] = cg[a] - c[a]
+    dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+    for a in range(3):
+        for b in range(3):
+            inertia_out[a, b] = inertia[a, b] - mass_kg * d[a] * d[b]
+        inertia_out[a, a] += mass_kg * dd
+    for i in range(masses.shape[0]):
+        e0, e1, e2 = points[i, 0] - c[0], points[i, 1] - c[1], points[i, 2] - c[2]
+        e = (e0, e1, e2)
+        m = masses[i]
+        ee = e0 * e0 + e1 * e1 + e2 * e2
+        for a in range(3):
+            for b in range(3):
+                inertia_out[a, b] -= m * e[a] * e[b]
+            inertia_out[a, a] += m * ee
+    for a in range(3):
+        cg_out[a] = c[a]
+    return total
+
+
 @njit
 def rib_loads(
     normals: np.ndarray, load_matrix: np.ndarray, first: int, flow: np.ndarray,
@@ -644,6 +774,11 @@ def warm_up() -> None:
         derivative(y, flow, loads, 1.0, terms, planet, out)
         rk4_step(y, out, 0.1, env, 0.0, 1.0, normals, load_matrix, cg, 1.0, terms, planet, np.zeros(13))
         renormalize(y.copy())
+        act = np.zeros(ACT_SIZE)
+        act[7] = 1.0
+        rk4_actuated(y, out, 0.1, 0.0, env, 0.0, 1.0, normals, load_matrix, cg, 1.0, terms, planet, act,
+                     np.zeros(13))
+        add_point_masses(1.0, cg, np.eye(3), np.ones(2), np.zeros((2, 3)), np.zeros(3), np.zeros((3, 3)))
         grid = np.zeros((1, 2))
         rib_loads(normals, load_matrix, 0, flow, np.zeros((2, 3)), np.zeros(2, dtype=np.int64), True, grid)
         deform_skirt(np.zeros((1, 3, 3)), np.ones(2), grid, np.zeros(1), np.zeros((1, 2), dtype=np.int64),
