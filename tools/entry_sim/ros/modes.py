@@ -20,7 +20,7 @@ import numpy as np
 import rclpy
 from entry_dynamics.ros import messages, topics
 from entry_dynamics.ros.dds_profile import use_quick_profile
-from entry_dynamics.ros.direct_wait import STARTUP_POLL_S, DirectWait
+from entry_dynamics.ros.direct_wait import EXECUTOR_EVERY_S, STARTUP_POLL_S, DirectWait
 from entry_dynamics.ros.errors import MessageError
 from entry_dynamics.ros.launcher import NodeProcess, ProcessLauncher
 from entry_dynamics.ros.node_support import drop_qos_event_handlers, lean_node_options
@@ -409,9 +409,22 @@ def run_ros_processes(
             collector.open_telemetry(recorder)
             stepper = launcher.get("entry_dynamics")
 
+            # Without a recording every reader of the collector is its own: wait on them directly
+            # and take what is ready (`direct_wait`), the executor only every EXECUTOR_EVERY_S,
+            # instead of one executor round (a wait-set build, some 0.3 ms) per step.
+            readers = list(collector.subscriptions)
+            direct = DirectWait(collector, len(readers)) if recorder is None else None
+            executor_ran = [time.monotonic()]
+
             def spin() -> None:
                 assert executor is not None and collector is not None
-                executor.spin_once(timeout_sec=0.05)
+                now = time.monotonic()
+                if direct is not None and now - executor_ran[0] < EXECUTOR_EVERY_S:
+                    for subscription in direct.wait(readers, 0.05):
+                        DirectWait.take(subscription)
+                    return
+                executor_ran[0] = now
+                executor.spin_once(timeout_sec=0.0 if direct is not None else 0.05)
                 collector.drain()
 
             shown = 0
