@@ -240,15 +240,29 @@ def run_mission(
         from entry_sim.errors import ConfigError
 
         raise ConfigError(f"aero.model: 'database' runs in direct mode only, not {mode!r}")
-    from entry_sim.ros.modes import run_ros, run_ros_processes
-
-    if mode == "ros":
-        return run_ros(built, progress, timeout_s, real_time_factor, record, controller=commander,
-                       command_policy=command_policy, wait_for_subscribers=wait_for_subscribers)
     if mode == "ros-processes":
+        # the node processes first, then rclpy here: their start-ups overlap with its import
+        from entry_sim.ros.launch import start_node_processes
+
+        launched = start_node_processes(
+            built, timeout_s, real_time_factor, record=record, controller=controller,
+            command_schedule=command_schedule, command_policy=command_policy,
+            wait_for_subscribers=wait_for_subscribers, fifo_priorities=fifo_priorities,
+        )
+        try:
+            from entry_sim.ros.modes import run_ros_processes
+        except BaseException:
+            launched.stop()
+            raise
         return run_ros_processes(
             built, progress, timeout_s, real_time_factor, record=record, controller=controller,
             command_schedule=command_schedule, command_policy=command_policy,
             wait_for_subscribers=wait_for_subscribers, fifo_priorities=fifo_priorities,
+            launched=launched,
         )
+    from entry_sim.ros.modes import run_ros
+
+    if mode == "ros":
+        return run_ros(built, progress, timeout_s, real_time_factor, record, controller=commander,
+                       command_policy=command_policy, wait_for_subscribers=wait_for_subscribers)
     raise ValueError(f"mode {mode!r} is not one of {MODES}")

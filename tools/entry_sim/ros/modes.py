@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import os
 import signal
-import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -37,6 +36,7 @@ from std_msgs.msg import String
 
 from entry_sim.errors import EntrySimError
 from entry_sim.process_clock import process_age_s
+from entry_sim.ros.launch import Launched, start_node_processes
 from entry_sim.ros.record import open_recorder
 from entry_sim.runner import AltitudeProgress, RunResult, finish
 
@@ -309,28 +309,6 @@ def process_state_note(pid: int) -> str:
     return f" (process state {state}: {names.get(state, 'see proc(5)')})"
 
 
-def telemetry_columns(
-    built: Built, controller: str | None, command_schedule: Path | None, command_policy: str = "",
-    real_time_factor: float = 0.0,
-) -> tuple[str, ...]:
-    """The `/entry/telemetry` columns of a run (the actuators' after `COLUMNS`, then a paced
-    run's timing), as the stepper's loop lays them out (the controller's report names included)."""
-    timing = ("wall_time_s", "lateness_s") if real_time_factor > 0 else ()
-    if built.plant is None and controller is None and command_schedule is None and not command_policy:
-        return COLUMNS + timing
-    from entry_dynamics.actuation import ActuatorSet
-    from entry_dynamics.actuators import Plant
-    from entry_dynamics.controller import report_names_of
-
-    from entry_sim.runner import make_controller
-
-    names = report_names_of(make_controller(built, controller, command_schedule))
-    policy = command_policy or ("lockstep" if controller or command_schedule else "")
-    act = ActuatorSet(built.plant or Plant(), built.vehicle.rib_count, built.settings.dt_ns * 1e-9, names,
-                      track_command_age=policy == "hold")
-    return COLUMNS + act.columns() + timing
-
-
 def run_ros_processes(
     built: Built,
     progress: bool = False,
@@ -343,6 +321,7 @@ def run_ros_processes(
     command_policy: str = "",
     wait_for_subscribers: list[str] | None = None,
     fifo_priorities: dict[str, int] | None = None,
+    launched: Launched | None = None,
 ) -> RunResult:
     """One OS process per node; the trajectory is rebuilt from `/entry/telemetry`.
 
@@ -352,47 +331,21 @@ def run_ros_processes(
     `command_policy` alone waits for the user's own avionics node on `/entry/command`.
     `wait_for_subscribers`: further topics that need a subscriber before step 0.
     `fifo_priorities`: node name -> SCHED_FIFO priority of its process (`entry_sim.realtime`).
+    `launched`: the node processes, already started (`launch.start_node_processes`, with the
+    same arguments; started here when None).
     """
     config = built.config
     vehicle = built.vehicle
     bar = AltitudeProgress(config.entry.altitude_m, config.simulation.stop_altitude_m, progress)
-    columns = telemetry_columns(built, controller, command_schedule, command_policy, real_time_factor)
-    start = time.perf_counter()
+    if launched is None:
+        launched = start_node_processes(
+            built, timeout_s, real_time_factor, startup_timeout_s, record, controller, command_schedule,
+            command_policy, wait_for_subscribers, fifo_priorities,
+        )
+    start = launched.started
+    columns, launcher, policy = launched.columns, launched.launcher, launched.policy
     failed_fast = False
-    with tempfile.TemporaryDirectory(prefix="entry-sim-") as tmp:
-        folder = Path(tmp)
-        listen = [topics.TELEMETRY, topics.STATUS] + ([topics.RIB_DEFLECTIONS] if vehicle.rib_count else [])
-        if record is not None:
-            listen = list(topics.TYPES)
-        listen += [t for t in wait_for_subscribers or [] if t not in listen]
-        avionics = controller is not None or command_schedule is not None
-        policy = command_policy or ("lockstep" if avionics else "")
-        report_names = [c[5:] for c in columns if c.startswith("ctrl_")]
-        from entry_sim.params import params_yaml, write_params
-
-        # every node starts from the parameters file `entry-sim params` writes
-        params_file = write_params(folder / "params.yaml", params_yaml(
-            config,
-            stepper={
-                "timeout_s": float(timeout_s), "startup_timeout_s": float(startup_timeout_s),
-                "real_time_factor": float(real_time_factor), "wait_for_subscribers": listen,
-                "command_policy": policy, "report_names": report_names or [""],
-            },
-            avionics={
-                "controller": controller or "",
-                "command_schedule": str(Path(command_schedule).resolve()) if command_schedule else "",
-            },
-        ))
-        launcher = ProcessLauncher(log_dir=folder, params={}, params_file=params_file,
-                                   fifo_priorities=dict(fifo_priorities or {}))
-        names = (["atmosphere"] + (["rib_structure"] if vehicle.rib_count else [])
-                 + (["avionics"] if avionics else []) + ["entry_dynamics"])
-        # Every node process starts now, together (their imports overlap with ours and with
-        # each other's). The stepper cannot step before this process subscribes to
-        # /entry/telemetry (its start-up barrier waits for that subscriber), and that
-        # subscription opens only once this process's other subscriptions are matched with
-        # the peers' publishers, so it misses none of their messages (VOLATILE).
-        launcher.start(names)
+    with launched.folder:
         context = Context()
         recorder: McapRecorder | None = None
         collector: _Collector | None = None
