@@ -254,12 +254,7 @@ def run_mission(
         except BaseException:
             launched.stop()
             raise
-        return run_ros_processes(
-            built, progress, timeout_s, real_time_factor, record=record, controller=controller,
-            command_schedule=command_schedule, command_policy=command_policy,
-            wait_for_subscribers=wait_for_subscribers, fifo_priorities=fifo_priorities,
-            launched=launched,
-        )
+        return run_ros_processes(built, launched, progress, timeout_s, real_time_factor, record=record)
     from entry_sim.ros.modes import run_ros
 
     if mode == "ros":

@@ -235,6 +235,26 @@ def renormalize(y: np.ndarray) -> bool:
 
 
 @njit
+def _offset(y0: np.ndarray, a: float, k: np.ndarray, out: np.ndarray) -> None:
+    """out = y0 + a k (an RK4 stage's state)."""
+    for i in range(y0.shape[0]):
+        out[i] = y0[i] + a * k[i]
+
+
+@njit
+def _rk4_combine(
+    y0: np.ndarray, h: float, k1: np.ndarray, k2: np.ndarray, k3: np.ndarray, k4: np.ndarray,
+    out: np.ndarray,
+) -> bool:
+    """out = y0 + h/6 (k1 + 2 (k2 + k3) + k4), quaternion renormalised (`integrator.rk4_step`'s
+    operations); False if it could not be."""
+    sixth = h / 6.0
+    for i in range(y0.shape[0]):
+        out[i] = y0[i] + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
+    return renormalize(out)
+
+
+@njit
 def rk4_step(
     y0: np.ndarray, k1: np.ndarray, h: float, env: np.ndarray, radius_m: float,
     pressure_scale: float, normals: np.ndarray, load_matrix: np.ndarray, cg: np.ndarray,
@@ -248,26 +268,17 @@ def rk4_step(
     half = 0.5 * h
     flow = np.empty(FLOW_SIZE)
     loads = np.empty(6)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    yt = np.empty(n)
-    for i in range(n):
-        yt[i] = y0[i] + half * k1[i]
+    k2, k3, k4, yt = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    _offset(y0, half, k1, yt)
     stage(yt, env, radius_m, pressure_scale, normals, load_matrix, cg, mass_kg, inertia, planet,
           flow, loads, k2)
-    for i in range(n):
-        yt[i] = y0[i] + half * k2[i]
+    _offset(y0, half, k2, yt)
     stage(yt, env, radius_m, pressure_scale, normals, load_matrix, cg, mass_kg, inertia, planet,
           flow, loads, k3)
-    for i in range(n):
-        yt[i] = y0[i] + h * k3[i]
+    _offset(y0, h, k3, yt)
     stage(yt, env, radius_m, pressure_scale, normals, load_matrix, cg, mass_kg, inertia, planet,
           flow, loads, k4)
-    sixth = h / 6.0
-    for i in range(n):
-        out[i] = y0[i] + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
-    return renormalize(out)
+    return _rk4_combine(y0, h, k1, k2, k3, k4, out)
 
 
 ACT_SIZE = 15
@@ -336,26 +347,17 @@ def rk4_actuated(
     half = 0.5 * h
     flow = np.empty(FLOW_SIZE)
     loads = np.empty(6)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    yt = np.empty(n)
-    for i in range(n):
-        yt[i] = y0[i] + half * k1[i]
+    k2, k3, k4, yt = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    _offset(y0, half, k1, yt)
     actuated_stage(yt, t0_s + half, t0_s, env, radius_m, pressure_scale, normals, load_matrix, cg,
                    mass_kg, inertia, planet, act, flow, loads, k2)
-    for i in range(n):
-        yt[i] = y0[i] + half * k2[i]
+    _offset(y0, half, k2, yt)
     actuated_stage(yt, t0_s + half, t0_s, env, radius_m, pressure_scale, normals, load_matrix, cg,
                    mass_kg, inertia, planet, act, flow, loads, k3)
-    for i in range(n):
-        yt[i] = y0[i] + h * k3[i]
+    _offset(y0, h, k3, yt)
     actuated_stage(yt, t0_s + h, t0_s, env, radius_m, pressure_scale, normals, load_matrix, cg,
                    mass_kg, inertia, planet, act, flow, loads, k4)
-    sixth = h / 6.0
-    for i in range(n):
-        out[i] = y0[i] + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
-    return renormalize(out)
+    return _rk4_combine(y0, h, k1, k2, k3, k4, out)
 
 
 @njit

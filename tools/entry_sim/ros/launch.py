@@ -78,9 +78,16 @@ def start_node_processes(
     wait_for_subscribers: list[str] | None = None,
     fifo_priorities: dict[str, int] | None = None,
 ) -> Launched:
-    """Write the run's parameters file and start every node process (arguments as
-    `run_ros_processes`'). The stepper cannot step before the run's process subscribes to
-    `/entry/telemetry` (its start-up barrier waits for that subscriber)."""
+    """Write the run's parameters file and start every node process (`ros-processes`).
+
+    `controller` (``file.py:Class`` / ``module:Class``) or `command_schedule` (CSV) runs in an
+    avionics node process (`avionics_node`), in lockstep unless `command_policy` says `hold`;
+    `command_policy` alone waits for the user's own avionics node on `/entry/command`.
+    `wait_for_subscribers`: further topics that need a subscriber before step 0 (with `record`,
+    every topic). `fifo_priorities`: node name -> SCHED_FIFO priority of its process
+    (`entry_sim.realtime`). The stepper cannot step before the run's process subscribes to
+    `/entry/telemetry` (its start-up barrier waits for that subscriber).
+    """
     vehicle = built.vehicle
     columns = telemetry_columns(built, controller, command_schedule, command_policy, real_time_factor)
     listen = [topics.TELEMETRY, topics.STATUS] + ([topics.RIB_DEFLECTIONS] if vehicle.rib_count else [])

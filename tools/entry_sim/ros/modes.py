@@ -36,7 +36,7 @@ from std_msgs.msg import String
 
 from entry_sim.errors import EntrySimError
 from entry_sim.process_clock import process_age_s
-from entry_sim.ros.launch import Launched, start_node_processes
+from entry_sim.ros.launch import Launched
 from entry_sim.ros.record import open_recorder
 from entry_sim.runner import AltitudeProgress, RunResult, finish
 
@@ -311,37 +311,23 @@ def process_state_note(pid: int) -> str:
 
 def run_ros_processes(
     built: Built,
+    launched: Launched,
     progress: bool = False,
     timeout_s: float = 2.0,
     real_time_factor: float = 0.0,
     startup_timeout_s: float = 30.0,
     record: Path | None = None,
-    controller: str | None = None,
-    command_schedule: Path | None = None,
-    command_policy: str = "",
-    wait_for_subscribers: list[str] | None = None,
-    fifo_priorities: dict[str, int] | None = None,
-    launched: Launched | None = None,
 ) -> RunResult:
     """One OS process per node; the trajectory is rebuilt from `/entry/telemetry`.
 
-    With `record`, this process also records every topic from the wire into an MCAP.
-    `controller` (``file.py:Class`` / ``module:Class``) or `command_schedule` (CSV) runs in an
-    avionics node process (`avionics_node`), in lockstep unless `command_policy` says `hold`;
-    `command_policy` alone waits for the user's own avionics node on `/entry/command`.
-    `wait_for_subscribers`: further topics that need a subscriber before step 0.
-    `fifo_priorities`: node name -> SCHED_FIFO priority of its process (`entry_sim.realtime`).
-    `launched`: the node processes, already started (`launch.start_node_processes`, with the
-    same arguments; started here when None).
+    `launched`: the node processes, started by `launch.start_node_processes` (which takes the
+    controller, the command policy, the topics to wait for and the FIFO priorities) with the
+    same `timeout_s`, `real_time_factor`, `startup_timeout_s` and `record`. With `record`, this
+    process also records every topic from the wire into an MCAP.
     """
     config = built.config
     vehicle = built.vehicle
     bar = AltitudeProgress(config.entry.altitude_m, config.simulation.stop_altitude_m, progress)
-    if launched is None:
-        launched = start_node_processes(
-            built, timeout_s, real_time_factor, startup_timeout_s, record, controller, command_schedule,
-            command_policy, wait_for_subscribers, fifo_priorities,
-        )
     start = launched.started
     columns, launcher, policy = launched.columns, launched.launcher, launched.policy
     failed_fast = False

@@ -149,6 +149,13 @@ def odometry_cdr(
     return bytes(buf)
 
 
+def _string_end(data: bytes, pos: int) -> int:
+    """Where the CDR string at `pos` (its length 4-aligned from there) ends."""
+    pos += (-(pos - 4)) % 4
+    (n,) = _U32.unpack_from(data, pos)
+    return pos + 4 + n
+
+
 def odometry_position(data: bytes) -> tuple[int, tuple[float, float, float]] | None:
     """(stamp ns, pose.pose.position) of a serialized nav_msgs/Odometry; None if it is not one
     this can read (the caller then deserializes it)."""
@@ -156,11 +163,7 @@ def odometry_position(data: bytes) -> tuple[int, tuple[float, float, float]] | N
         if data[:4] != _ENCAPSULATION:
             return None
         sec, nanosec = _STAMP.unpack_from(data, 4)
-        pos = 12
-        for _ in range(2):  # frame_id, child_frame_id
-            pos += (-(pos - 4)) % 4
-            (n,) = _U32.unpack_from(data, pos)
-            pos += 4 + n
+        pos = _string_end(data, _string_end(data, 12))  # frame_id, child_frame_id
         pos += (-(pos - 4)) % 8
         x, y, z = struct.unpack_from("<3d", data, pos)
         if len(data) < pos + 8 * 85:
@@ -244,9 +247,7 @@ def joint_state_of_cdr(data: bytes) -> tuple[int, list[str], list[float]] | None
         if data[:4] != _ENCAPSULATION:
             return None
         sec, nanosec = _STAMP.unpack_from(data, 4)
-        pos = 12
-        (n_frame,) = _U32.unpack_from(data, pos)
-        pos += 4 + n_frame
+        pos = _string_end(data, 12)  # frame_id
         names: list[str] = []
         pos += (-(pos - 4)) % 4
         (n_names,) = _U32.unpack_from(data, pos)
