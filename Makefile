@@ -15,6 +15,8 @@ $(STAMP): pyproject.toml
 	# set every process would compile them again: ~0.2 s of each start-up here); stale files are
 	# simply recompiled in memory by Python
 	$(BIN)/python -m compileall -q packages tools
+	# build the compiled kernel now (about 25 s, once), not in the first run or test that steps
+	$(BIN)/python -c 'from entry_dynamics import kernel; kernel.warm_up()'
 	touch $(STAMP)
 
 install: $(STAMP)

@@ -396,6 +396,9 @@ def test_a_whole_entry_compiled_matches_the_numpy_reference(name: str, overrides
     assert a.keys() == b.keys() and fast["final"]["stop_reason"] == slow["final"]["stop_reason"]
     for key in a:
         assert a[key] == pytest.approx(b[key], rel=1e-9, abs=1e-300), key
+    assert loop.compiled
+    if kernel.MODE == "aot":  # the ahead-of-time module takes exactly its exported types
+        return
     # the loop passed the kernels the types the warm-up compiled: nothing compiled during the
     # run, one version per kernel for Python callers (a kernel compiled in this process also
     # holds the literal-typed versions numba specialises for its calls from other kernels)
@@ -404,7 +407,24 @@ def test_a_whole_entry_compiled_matches_the_numpy_reference(name: str, overrides
                                                 if not any(isinstance(t, types.Literal) for t in s)]
                           for d in DISPATCHERS}
     assert all(len(s) <= 1 for s in called_from_python.values()), called_from_python
-    assert loop.compiled
+
+
+def test_every_kernel_called_from_python_is_machine_code() -> None:
+    """What the coupling loop and the node call from Python is in `kernel.examples` (so the
+    ahead-of-time module exports it, or the warm-up compiles it); none runs as Python."""
+    import inspect
+    import re
+
+    kernel.warm_up()
+    registered = {fn.__name__ for fn in jit.KERNELS["entry_dynamics.kernel"]}
+    package = Path(kernel.__file__).parent
+    called = {name for path in package.rglob("*.py") if path.name != "kernel.py"
+              for name in re.findall(r"\bkernel\.([a-z_0-9]+)\(", path.read_text())} & registered
+    assert {"structure_and_step", "flow_and_rib_loads", "rk4_actuated"} <= called
+    exported = {name for name, _args in kernel.examples()}
+    assert called <= exported, called - exported
+    for name in exported:
+        assert not inspect.isfunction(getattr(kernel, name)), name  # numba's or the module's
 
 
 def _records(name: str, overrides: list[str], fused: bool) -> tuple[Any, list[Any]]:

@@ -25,3 +25,8 @@ class CommandError(EntryDynamicsError):
 
 class ScheduleError(EntryDynamicsError):
     """A command schedule file that cannot be used; one line naming the file and line."""
+
+
+class KernelBuildError(EntryDynamicsError):
+    """The kernels could not be compiled ahead of time (no numba.pycc, no C compiler, or the
+    module did not load); the loop then uses numba's JIT cache."""

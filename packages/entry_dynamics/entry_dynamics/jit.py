@@ -1,8 +1,20 @@
-"""numba for the compiled hot path: where its cache lives, and saying once that it compiled.
+"""numba for the compiled hot path: how the kernels are compiled, where they are cached, and
+saying once that they compiled.
 
-`njit` is ``numba.njit(cache=True, error_model="numpy", nogil=True)``: nopython mode, the
-machine code cached on disk (the first run after an install compiles, later runs load it), and
-IEEE float semantics (x / 0 gives inf or nan as numpy does, instead of raising).
+`njit` marks a kernel; `bind` (at the end of the kernel module) makes the module's kernels
+machine code, in one of two forms:
+
+* ``aot``: the kernels compiled ahead of time into one extension module (`entry_dynamics.aot`,
+  numba's pycc, built by `warm_up` on the first run after an install or a kernel change).
+  Loading it takes about a millisecond and does not import numba (0.3 s) nor its compiler
+  (0.15-0.25 s for the first cached kernel), in every process that steps.
+* ``jit``: ``numba.njit(cache=True, error_model="numpy", nogil=True)`` dispatchers, their
+  machine code cached on disk by numba: before the module is built, where it cannot be
+  (no C compiler, no numba.pycc), or with ``ENTRY_SIM_KERNEL=jit``.
+
+Both compile the same functions with the same options (nopython mode, IEEE float semantics:
+x / 0 gives inf or nan as numpy does, instead of raising; the GIL released) for this machine's
+CPU, and give the same bits (tests).
 
 The cache directory: ``NUMBA_CACHE_DIR`` when it is set; otherwise numba's default (the
 ``__pycache__`` beside this package) when that is writable; otherwise
@@ -18,7 +30,10 @@ import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from types import ModuleType
 from typing import Any, TypeVar
+
+from entry_dynamics.errors import KernelBuildError
 
 _PACKAGE_DIR = Path(__file__).resolve().parent
 
@@ -56,7 +71,94 @@ def choose_cache_dir(package_dir: Path = _PACKAGE_DIR) -> Path | None:
 CACHE_DIR = choose_cache_dir()
 """Where the compiled kernels are cached (None: ``__pycache__`` beside the package)."""
 
-import numba  # noqa: E402  (after NUMBA_CACHE_DIR is settled)
+F = TypeVar("F", bound=Callable[..., Any])
+
+KERNELS: dict[str, list[Callable[..., Any]]] = {}
+"""module name -> the Python functions marked by :func:`njit` in it, in definition order."""
+
+DISPATCHERS: list[Any] = []
+"""Every numba dispatcher made by :func:`bind` in the ``jit`` form, in definition order."""
+
+MODES: dict[str, str] = {}
+"""module name -> the form its kernels are bound in: ``aot`` or ``jit``."""
+
+KERNEL_ENV = "ENTRY_SIM_KERNEL"
+"""``jit``: never build nor load the ahead-of-time module (numba's JIT cache only)."""
+
+
+def njit(fn: F) -> F:
+    """Mark a kernel: nopython, numpy float semantics, compiled when its module calls `bind`
+    (until then it is the plain Python function)."""
+    KERNELS.setdefault(fn.__module__, []).append(fn)
+    return fn
+
+
+def bind(namespace: dict[str, Any], source: Path) -> str:
+    """Make the kernels of the module whose globals are `namespace` (its file: `source`) machine
+    code: the ahead-of-time module when it is built for this source, numba version and CPU,
+    else numba dispatchers. Returns the form (``aot`` or ``jit``)."""
+    name = namespace["__name__"]
+    if os.environ.get(KERNEL_ENV, "") != "jit":
+        from entry_dynamics import aot
+
+        module = aot.load(name, source, CACHE_DIR)
+        if module is not None:
+            _bind_module(namespace, module)
+            return "aot"
+    _bind_jit(namespace)
+    return "jit"
+
+
+def _bind_module(namespace: dict[str, Any], module: ModuleType) -> None:
+    """Bind the functions an ahead-of-time module exports (the others stay Python: they are
+    only called from compiled code)."""
+    for fn in KERNELS[namespace["__name__"]]:
+        compiled = getattr(module, fn.__name__, None)
+        if compiled is not None:
+            namespace[fn.__name__] = compiled
+    MODES[namespace["__name__"]] = "aot"
+
+
+def _bind_jit(namespace: dict[str, Any]) -> None:
+    """Bind numba dispatchers (the machine code cached on disk by numba)."""
+    import numba  # after NUMBA_CACHE_DIR is settled
+
+    _import_array_maths_without_the_blas_probe()
+    for fn in KERNELS[namespace["__name__"]]:
+        dispatcher = numba.njit(cache=True, error_model="numpy", nogil=True)(fn)
+        DISPATCHERS.append(dispatcher)
+        namespace[fn.__name__] = dispatcher
+    MODES[namespace["__name__"]] = "jit"
+
+
+def warm_up(
+    namespace: dict[str, Any], source: Path, examples: Callable[[], list[tuple[str, tuple[Any, ...]]]]
+) -> None:
+    """Have the module's kernels ready to run: nothing when the ahead-of-time module is bound;
+    else build it (once, saying so on stderr with its duration) and bind it, or, where it
+    cannot be built, compile or load numba's cached dispatchers with the `examples`' argument
+    types (``(kernel name, arguments)``: the types the coupling loop passes)."""
+    name = namespace["__name__"]
+    if MODES.get(name) == "aot":
+        return
+    if os.environ.get(KERNEL_ENV, "") != "jit":
+        from entry_dynamics import aot
+
+        start = time.perf_counter()
+        try:
+            module, built = aot.build(name, source, CACHE_DIR, KERNELS[name], examples())
+        except KernelBuildError as err:
+            _say_once(f"entry-sim: could not compile the kernel ahead of time ({err}); using numba's "
+                      "JIT cache instead")
+        else:
+            if built:
+                _announce(f"the numba kernel ({name}, ahead of time)", time.perf_counter() - start,
+                          aot.module_dir(CACHE_DIR))
+            _bind_module(namespace, module)
+            return
+    with announce_compilation(f"the numba kernel ({name})"):
+        for kernel_name, args in examples():
+            namespace[kernel_name](*args)
 
 
 def _import_array_maths_without_the_blas_probe() -> None:
@@ -79,21 +181,6 @@ def _import_array_maths_without_the_blas_probe() -> None:
             del sys.modules["scipy.linalg"]
 
 
-_import_array_maths_without_the_blas_probe()
-
-F = TypeVar("F", bound=Callable[..., Any])
-
-DISPATCHERS: list[Any] = []
-"""Every function compiled with :func:`njit`, in definition order."""
-
-
-def njit(fn: F) -> F:
-    """numba nopython, cached, numpy float semantics; registered in :data:`DISPATCHERS`."""
-    dispatcher = numba.njit(cache=True, error_model="numpy", nogil=True)(fn)
-    DISPATCHERS.append(dispatcher)
-    return dispatcher  # type: ignore[return-value]
-
-
 def compiled_now() -> int:
     """How many signatures were compiled (not loaded from the cache) in this process."""
     return sum(sum(d.stats.cache_misses.values()) for d in DISPATCHERS)
@@ -102,15 +189,26 @@ def compiled_now() -> int:
 _ANNOUNCED = False
 
 
+def _say_once(line: str) -> None:
+    """One line on stderr, the first time anything is said here in this process."""
+    global _ANNOUNCED
+    if not _ANNOUNCED:
+        _ANNOUNCED = True
+        print(line, file=sys.stderr)
+
+
+def _announce(what: str, seconds: float, where: Path) -> None:
+    """Say (once) that `what` was compiled in `seconds` and is cached in `where`."""
+    _say_once(f"entry-sim: compiled {what} in {seconds:.1f} s (once after an install; cached in "
+              f"{where})")
+
+
 @contextmanager
 def announce_compilation(what: str) -> Iterator[None]:
     """Time the block; if it compiled anything, say so once on stderr with its duration."""
-    global _ANNOUNCED
     before = compiled_now()
     start = time.perf_counter()
     yield
-    if not _ANNOUNCED and compiled_now() > before:
-        _ANNOUNCED = True
+    if compiled_now() > before:
         where = CACHE_DIR if CACHE_DIR is not None else _PACKAGE_DIR / "__pycache__"
-        print(f"entry-sim: compiled {what} in {time.perf_counter() - start:.1f} s (once after an "
-              f"install; cached in {where})", file=sys.stderr)
+        _announce(what, time.perf_counter() - start, where)

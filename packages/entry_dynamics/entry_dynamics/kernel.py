@@ -23,11 +23,14 @@ Array layouts (the coupling loop builds them once):
 from __future__ import annotations
 
 import math
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 from atmosphere.sample import AtmosphereSample
 
-from entry_dynamics.jit import announce_compilation, njit
+from entry_dynamics import jit
+from entry_dynamics.jit import njit
 from entry_dynamics.planet import Planet
 
 ENV_SIZE = 11
@@ -749,58 +752,70 @@ def structure_and_step(
     return code
 
 
-_WARM = False
+def examples() -> list[tuple[str, tuple[Any, ...]]]:
+    """(kernel, arguments) with the types the coupling loop passes each kernel called from
+    Python: what `warm_up` compiles (or loads) and the ahead-of-time module exports."""
+    y = np.zeros(13)
+    y[0], y[6] = 3.5e6, 1.0
+    env = np.ones(ENV_SIZE)
+    planet = np.ones(4)
+    flow = np.zeros(FLOW_SIZE)
+    loads = np.zeros(6)
+    normals = np.zeros((3, 2))
+    load_matrix = np.zeros((6, 2))
+    cg = np.zeros(3)
+    terms = np.ones(19)
+    out = np.zeros(13)
+    act = np.zeros(ACT_SIZE)
+    act[7] = 1.0
+    grid = np.zeros((1, 2))
+    index = np.zeros(2, dtype=np.int64)
+    basis, interp_rib = np.zeros((1, 3, 3)), np.zeros((1, 2), dtype=np.int64)
+    tail = np.zeros((1, 3), dtype=np.int64)
+    return [
+        ("cp_max_rayleigh", (10.0, 1.3)),
+        ("flow_state", (y, env, 0.0, 1.0, True, flow)),
+        ("force_moment", (normals, load_matrix, flow, cg, loads)),
+        ("derivative", (y, flow, loads, 1.0, terms, planet, out)),
+        ("rk4_step", (y, out, 0.1, env, 0.0, 1.0, normals, load_matrix, cg, 1.0, terms, planet,
+                      np.zeros(13))),
+        ("renormalize", (y.copy(),)),
+        ("rk4_actuated", (y, out, 0.1, 0.0, env, 0.0, 1.0, normals, load_matrix, cg, 1.0, terms,
+                          planet, act, np.zeros(13))),
+        ("add_point_masses", (1.0, cg, np.eye(3), np.ones(2), np.zeros((2, 3)), np.zeros(3),
+                              np.zeros((3, 3)))),
+        ("rib_loads", (normals, load_matrix, 0, flow, np.zeros((2, 3)), index, True, grid)),
+        ("deform_skirt", (basis, np.ones(2), grid, np.zeros(1), interp_rib, np.zeros((1, 2)),
+                          np.zeros((2, 3)))),
+        ("update_tail", (np.zeros((3, 3)), tail, 1, normals, load_matrix)),
+        ("mass_properties", (np.ones(2), np.zeros((2, 3)), 3.0, 1.0, cg, np.eye(3), np.zeros(3),
+                             np.eye(3))),
+        ("inertia_terms", (np.eye(3),)),
+        ("record_row", (0.0, 0, y, flow, loads, np.zeros(3), 1.0, 1.0, 1.0, 1.0, 1.0, grid, 0.0,
+                        False, 0.0, np.zeros(RECORD_SIZE))),
+        ("deform_and_mass", (basis, np.ones(2), grid, np.zeros(1), interp_rib, np.zeros((1, 2)),
+                             tail, 1, normals, load_matrix, index, np.ones(2), 3.0, 1.0, cg,
+                             np.eye(3), np.zeros((3, 3)), np.zeros((2, 3)), np.zeros(3),
+                             np.eye(3))),
+        ("flow_and_rib_loads", (y, env, 0.0, 1.0, normals, load_matrix, 0, np.zeros((2, 3)), index,
+                                True, True, flow, grid)),
+        ("structure_and_step", (True, basis, np.ones(2), grid, np.zeros(1), interp_rib,
+                                np.zeros((1, 2)), tail, 1, normals, load_matrix, index,
+                                np.ones(2), 1.0, cg, np.eye(3), np.zeros((3, 3)), np.zeros((2, 3)),
+                                np.zeros(3), np.eye(3), np.ones(19), y, flow, env, planet,
+                                np.ones(CONST_SIZE), 0.0, 0, False, True, np.zeros(9),
+                                np.zeros(13), np.zeros(RECORD_SIZE), np.zeros(13))),
+    ]
+
+
+MODE = jit.bind(globals(), Path(__file__))
+"""How the kernels above are machine code in this process: ``aot`` (the ahead-of-time module)
+or ``jit`` (numba dispatchers); see `entry_dynamics.jit`."""
 
 
 def warm_up() -> None:
-    """Compile (first run after an install) or load every kernel with the argument types the
-    coupling loop passes, once per process; says so once on stderr when it compiled."""
-    global _WARM
-    if _WARM:
-        return
-    _WARM = True
-    with announce_compilation("the numba kernel (entry_dynamics.kernel)"):
-        y = np.zeros(13)
-        y[0], y[6] = 3.5e6, 1.0
-        env = np.ones(ENV_SIZE)
-        planet = np.ones(4)
-        flow = np.zeros(FLOW_SIZE)
-        loads = np.zeros(6)
-        normals = np.zeros((3, 2))
-        load_matrix = np.zeros((6, 2))
-        cg = np.zeros(3)
-        terms = np.ones(19)
-        out = np.zeros(13)
-        flow_state(y, env, 0.0, 1.0, True, flow)
-        force_moment(normals, load_matrix, flow, cg, loads)
-        derivative(y, flow, loads, 1.0, terms, planet, out)
-        rk4_step(y, out, 0.1, env, 0.0, 1.0, normals, load_matrix, cg, 1.0, terms, planet, np.zeros(13))
-        renormalize(y.copy())
-        act = np.zeros(ACT_SIZE)
-        act[7] = 1.0
-        rk4_actuated(y, out, 0.1, 0.0, env, 0.0, 1.0, normals, load_matrix, cg, 1.0, terms, planet, act,
-                     np.zeros(13))
-        add_point_masses(1.0, cg, np.eye(3), np.ones(2), np.zeros((2, 3)), np.zeros(3), np.zeros((3, 3)))
-        grid = np.zeros((1, 2))
-        rib_loads(normals, load_matrix, 0, flow, np.zeros((2, 3)), np.zeros(2, dtype=np.int64), True, grid)
-        deform_skirt(np.zeros((1, 3, 3)), np.ones(2), grid, np.zeros(1), np.zeros((1, 2), dtype=np.int64),
-                     np.zeros((1, 2)), np.zeros((2, 3)))
-        update_tail(np.zeros((3, 3)), np.zeros((1, 3), dtype=np.int64), 1, normals, load_matrix)
-        inertia = np.eye(3)
-        mass_properties(np.ones(2), np.zeros((2, 3)), 3.0, 1.0, cg, np.eye(3), np.zeros(3), inertia)
-        inertia_terms(inertia)
-        record_row(0.0, 0, y, flow, loads, np.zeros(3), 1.0, 1.0, 1.0, 1.0, 1.0, grid, 0.0, False, 0.0,
-                   np.zeros(RECORD_SIZE))
-        deform_and_mass(np.zeros((1, 3, 3)), np.ones(2), grid, np.zeros(1), np.zeros((1, 2), dtype=np.int64),
-                        np.zeros((1, 2)), np.zeros((1, 3), dtype=np.int64), 1, normals, load_matrix,
-                        np.zeros(2, dtype=np.int64), np.ones(2), 3.0, 1.0, cg, np.eye(3), np.zeros((3, 3)),
-                        np.zeros((2, 3)), np.zeros(3), np.eye(3))
-        flow_and_rib_loads(y, env, 0.0, 1.0, normals, load_matrix, 0, np.zeros((2, 3)),
-                           np.zeros(2, dtype=np.int64), True, True, flow, grid)
-        structure_and_step(True, np.zeros((1, 3, 3)), np.ones(2), grid, np.zeros(1),
-                           np.zeros((1, 2), dtype=np.int64), np.zeros((1, 2)),
-                           np.zeros((1, 3), dtype=np.int64), 1, normals, load_matrix,
-                           np.zeros(2, dtype=np.int64), np.ones(2), 1.0, cg, np.eye(3),
-                           np.zeros((3, 3)), np.zeros((2, 3)), np.zeros(3), np.eye(3), np.ones(19),
-                           y, flow, env, planet, np.ones(CONST_SIZE), 0.0, 0, False, True,
-                           np.zeros(9), np.zeros(13), np.zeros(RECORD_SIZE), np.zeros(13))
+    """Have every kernel ready to run, once per process: the first run after an install or a
+    kernel change compiles (and says so once on stderr with its duration); see `jit.warm_up`."""
+    global MODE
+    jit.warm_up(globals(), Path(__file__), examples)
+    MODE = jit.MODES[__name__]
