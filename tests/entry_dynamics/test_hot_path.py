@@ -317,3 +317,23 @@ def test_record_row_and_loads_match_the_original_per_step_functions() -> None:
         for name in COLUMNS:
             assert record[name] == pytest.approx(expected[name], rel=1e-10, abs=1e-300), name
     assert float(np.max(np.abs(loop.deflection_m))) > 1e-3
+
+
+@pytest.mark.parametrize("shape", [(13,), (12, 16)])
+def test_the_finite_check_names_the_first_bad_value_and_passes_huge_finite_ones(
+    shape: tuple[int, ...]
+) -> None:
+    import re
+
+    from entry_dynamics.coupling import _check_finite
+
+    values = np.full(shape, 1e308)  # finite, but their sum overflows: the exact test decides
+    _check_finite(values, 3, "state" if len(shape) == 1 else "rib loads")
+    bad = values.copy().reshape(-1)
+    bad[5], bad[7] = math.nan, -math.inf
+    bad = bad.reshape(shape)
+    where = "component w_mps (index 5)" if len(shape) == 1 else "at rib 0, node 5"
+    quantity = "state" if len(shape) == 1 else "rib loads"
+    message = f"step 3: non-finite {quantity} {where} = nan (and 1 more)"
+    with pytest.raises(NumericalError, match=f"^{re.escape(message)}$"):
+        _check_finite(bad, 3, quantity)

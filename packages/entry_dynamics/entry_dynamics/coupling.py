@@ -939,8 +939,10 @@ def _check_finite(values: np.ndarray, step: int, quantity: str) -> None:
     or (rib, node) of a rib-node array; "and N more" if several values are bad."""
     values = np.asarray(values)
     # fast path: any NaN or infinity makes the float sum non-finite (a sum that overflows from
-    # finite values falls through to the exact test)
-    if values.dtype == np.float64 and math.isfinite(float(values.sum())):
+    # finite values falls through to the exact test); a short vector (the state) is summed on
+    # floats, three times faster than numpy's sum for 13 values
+    short = values.ndim == 1 and values.size <= 32
+    if values.dtype == np.float64 and math.isfinite(sum(values.tolist()) if short else float(values.sum())):
         return
     if np.isfinite(values).all():
         return
