@@ -25,6 +25,12 @@ examples:
   entry-sim run human-cargo --json out/hc.json --csv out/hc.csv --plots out/plots
   entry-sim run human-cargo --set vehicle.ribs.bending_stiffness_nm2=42e6 --json -
   entry-sim run my-mission.yaml --set simulation.dt_s=0.02 --quiet
+
+environment:
+  ROS_AUTOMATIC_DISCOVERY_RANGE  DDS discovery range (default here: LOCALHOST)
+  NUMBA_CACHE_DIR                where the compiled kernel is cached (default: beside the
+                                 package, else ~/.cache/entry-sim/numba)
+  ENTRY_SIM_KERNEL=jit           numba's JIT instead of the kernel compiled ahead of time
 """
 
 
