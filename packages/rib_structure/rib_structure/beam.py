@@ -377,10 +377,17 @@ class RibInfluence:
         Raises:
             RibStructureError: on a bad shape or a non-finite load.
         """
+        matrix = self.deflection_m_per_n
+        if (type(loads_n) is np.ndarray and loads_n.dtype == np.float64 and loads_n.ndim == 2
+                and matrix.ndim == 2 and loads_n.shape[1] == matrix.shape[0]
+                and math.isfinite(float(np.add.reduce(loads_n, axis=None)))):
+            # the per-step call (a float64 (n_rib, n_node) array, finite): what the checks
+            # below would pass, tested once (NaN or inf anywhere makes the sum non-finite)
+            return np.asarray(loads_n @ matrix)
         loads = self._checked_loads(loads_n)
         if self.per_rib:
-            return np.matmul(loads[:, None, :], self.deflection_m_per_n)[:, 0, :]
-        return np.asarray(loads @ self.deflection_m_per_n)
+            return np.matmul(loads[:, None, :], matrix)[:, 0, :]
+        return np.asarray(loads @ matrix)
 
     def solve(self, loads_n: ArrayLike) -> RibSolution:
         """Solution for nodal loads (N), ``(n_node,)`` (one rib) or ``(n_rib, n_node)``.
