@@ -2,11 +2,12 @@
 pycc from the same functions the JIT compiles, for this machine's CPU.
 
 A module is named after a key of everything its machine code depends on (the kernel module's
-source, this file and `jit`'s, numba's and llvmlite's versions, the Python ABI, the CPU model and its feature
-flags), so a changed kernel, an upgraded numba or another CPU never loads a stale one: it is
-built again, once. It lives in ``aot/`` of the kernel cache directory (`jit.CACHE_DIR`, numba's
-``__pycache__`` beside the package by default). Concurrent first runs (a ros-processes launch)
-build it once: the others wait on a lock file and load what the first built.
+source, this file and `jit`'s, numba's, llvmlite's and numpy's versions, the Python ABI, the CPU
+model and its feature flags), so a changed kernel, an upgraded numba or numpy, or another CPU
+never loads a stale one: it is built again, once. It lives in ``aot/`` of the kernel cache
+directory (`jit.CACHE_DIR`, numba's ``__pycache__`` beside the package by default).
+Concurrent first runs (a ros-processes launch) build it once: the others wait on a lock file
+and load what the first built.
 
 numba.pycc is pending deprecation in numba (since 0.57, with no replacement yet); where it is
 missing or cannot compile (no C compiler), `jit.warm_up` falls back to numba's JIT cache.
@@ -60,14 +61,19 @@ def _cpu_identity() -> str:
     return f"{platform.machine()} {platform.processor()}"
 
 
-def _version_file(package: str) -> bytes:
-    """The bytes of `package`'s ``_version.py`` (numba and llvmlite write their version there),
-    found without importing the package (numba takes 0.3 s, its metadata 40 ms)."""
+VERSION_FILES = (("numba", "_version.py"), ("llvmlite", "_version.py"), ("numpy", "version.py"))
+"""Where each package the machine code depends on writes its version (numpy: its C API, which
+the module's argument conversion calls)."""
+
+
+def _version_file(package: str, name: str) -> bytes:
+    """The bytes of `package`'s version file `name`, found without importing the package
+    (numba takes 0.3 s, its metadata 40 ms)."""
     spec = importlib.util.find_spec(package)
     if spec is None or spec.origin is None:
         return b"none"
     try:
-        return (Path(spec.origin).parent / "_version.py").read_bytes()
+        return (Path(spec.origin).parent / name).read_bytes()
     except OSError:
         return b"unknown"
 
@@ -77,8 +83,8 @@ def module_name(name: str, source: Path) -> str:
     digest = hashlib.sha256()
     for path in (source, _HERE / "jit.py", Path(__file__)):
         digest.update(path.read_bytes())
-    for package in ("numba", "llvmlite"):
-        digest.update(b"\0" + _version_file(package))
+    for package, version_file in VERSION_FILES:
+        digest.update(b"\0" + _version_file(package, version_file))
     for part in (sys.implementation.cache_tag, platform.machine(), _cpu_identity()):
         digest.update(b"\0" + part.encode())
     return f"{name.replace('.', '_')}_{digest.hexdigest()[:16]}"
