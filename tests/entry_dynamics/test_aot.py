@@ -51,7 +51,8 @@ sys.path.insert(0, sys.argv[1])
 import small_kernel
 from entry_dynamics import jit
 before = small_kernel.MODE
-jit.warm_up(vars(small_kernel), __import__("pathlib").Path(small_kernel.__file__), small_kernel.examples)
+for _ in range(2):  # a second warm-up does nothing more (and tries no failed build again)
+    jit.warm_up(vars(small_kernel), __import__("pathlib").Path(small_kernel.__file__), small_kernel.examples)
 print(json.dumps({{"before": before, "after": jit.MODES["small_kernel"], "numba": "numba" in sys.modules,
                   "ratio": small_kernel.ratio(3.0, 2.0), "by_zero": repr(small_kernel.ratio(1.0, 0.0))}}))
 '''
@@ -92,8 +93,9 @@ def test_without_pycc_the_jit_takes_over_and_says_why(tmp_path: Path) -> None:
     (tmp_path / "small_kernel.py").write_text(SMALL_KERNEL)
     got, said = _probe(tmp_path, tmp_path / "cache", block='sys.modules["numba.pycc"] = None')
     assert got == {"before": "jit", "after": "jit", "numba": True, "ratio": 0.75, "by_zero": "inf"}
-    assert "could not compile the kernel ahead of time (numba.pycc is not available" in said, said
+    assert said.count("could not compile the kernel ahead of time (numba.pycc is not available") == 1, said
     assert "using numba's JIT cache instead" in said
+    assert said.count("entry-sim: compiled the numba kernel (small_kernel) in ") == 1, said  # the JIT's
 
 
 def test_the_module_name_follows_the_source(tmp_path: Path) -> None:

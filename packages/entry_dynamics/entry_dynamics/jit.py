@@ -82,6 +82,9 @@ DISPATCHERS: list[Any] = []
 MODES: dict[str, str] = {}
 """module name -> the form its kernels are bound in: ``aot`` or ``jit``."""
 
+_UNBUILDABLE: set[str] = set()
+"""Kernel modules whose ahead-of-time build failed in this process."""
+
 KERNEL_ENV = "ENTRY_SIM_KERNEL"
 """``jit``: never build nor load the ahead-of-time module (numba's JIT cache only)."""
 
@@ -141,15 +144,16 @@ def warm_up(
     name = namespace["__name__"]
     if MODES.get(name) == "aot":
         return
-    if os.environ.get(KERNEL_ENV, "") != "jit":
+    if os.environ.get(KERNEL_ENV, "") != "jit" and name not in _UNBUILDABLE:
         from entry_dynamics import aot
 
         start = time.perf_counter()
         try:
             module, built = aot.build(name, source, CACHE_DIR, KERNELS[name], examples())
         except KernelBuildError as err:
-            _say_once(f"entry-sim: could not compile the kernel ahead of time ({err}); using numba's "
-                      "JIT cache instead")
+            _UNBUILDABLE.add(name)  # not tried again in this process
+            print(f"entry-sim: could not compile the kernel ahead of time ({err}); using numba's "
+                  "JIT cache instead", file=sys.stderr)
         else:
             if built:
                 _announce(f"the numba kernel ({name}, ahead of time)", time.perf_counter() - start,
@@ -189,18 +193,13 @@ def compiled_now() -> int:
 _ANNOUNCED = False
 
 
-def _say_once(line: str) -> None:
-    """One line on stderr, the first time anything is said here in this process."""
+def _announce(what: str, seconds: float, where: Path) -> None:
+    """Say (once per process) that `what` was compiled in `seconds` and is cached in `where`."""
     global _ANNOUNCED
     if not _ANNOUNCED:
         _ANNOUNCED = True
-        print(line, file=sys.stderr)
-
-
-def _announce(what: str, seconds: float, where: Path) -> None:
-    """Say (once) that `what` was compiled in `seconds` and is cached in `where`."""
-    _say_once(f"entry-sim: compiled {what} in {seconds:.1f} s (once after an install; cached in "
-              f"{where})")
+        print(f"entry-sim: compiled {what} in {seconds:.1f} s (once after an install; cached in "
+              f"{where})", file=sys.stderr)
 
 
 @contextmanager
