@@ -54,6 +54,15 @@ PER_STEP_TOPICS = (topics.CLOCK, topics.STATE, topics.FREESTREAM, topics.AERO, t
 vehicle with ribs)."""
 
 
+def _worst_exchange_ns(rows: list[Any], columns: tuple[str, ...], built: Built) -> int:
+    """Stamp (ns) of the rib exchange whose deflections the step of the largest rib deflection
+    holds (telemetry `rows` of the run)."""
+    deflection = np.asarray(rows, dtype=float)[:, columns.index("max_rib_deflection_m")]
+    worst_step = int(np.argmax(deflection))
+    worst_step -= worst_step % built.settings.structure_every_steps  # the exchange it holds
+    return worst_step * built.settings.dt_ns
+
+
 def _exchanges(steps: int, every: int) -> int:
     """Exchanges in `steps` steps when one happens every `every` steps (from step 0)."""
     return -(-steps // every)
@@ -407,13 +416,18 @@ def run_ros_processes(
                     )
                 spin()
             # the rib_structure process publishes its own answers: the last ones may arrive after
-            # the stepper's telemetry (no order across publishers); the shape needs them all
-            every = built.settings.structure_every_steps
-            while vehicle.rib_count and len(collector.deflections) < _exchanges(done[0], every):
+            # the stepper's telemetry (no order across publishers). The trajectory keeps the
+            # deflections of its worst step only: wait for that one. (The first answers can miss
+            # this process when the rib_structure writer matched its reader after step 0: the
+            # stepper's barrier sees readers from its own side of the discovery, not the writer's.)
+            worst_ns = (_worst_exchange_ns(collector.rows[: done[0]], columns, built)
+                        if vehicle.rib_count else None)
+            while worst_ns is not None and worst_ns not in collector.deflections:
                 if time.monotonic() > deadline:
                     raise RunFailedError(
-                        f"the run ended but only {len(collector.deflections)} of {done[0]} "
-                        f"{topics.RIB_DEFLECTIONS} messages arrived"
+                        f"the run ended but the {topics.RIB_DEFLECTIONS} of its worst step "
+                        f"(t = {worst_ns * 1e-9:g} s) never arrived ({len(collector.deflections)} of "
+                        f"{_exchanges(done[0], built.settings.structure_every_steps)} did)"
                     )
                 spin()
             if recorder is not None:
@@ -440,10 +454,7 @@ def run_ros_processes(
     rows = np.vstack(collector.rows[:steps])
     traj = Trajectory.from_rows(rows, stop_reason=reason, columns=columns)
     if collector.deflections:
-        worst_step = int(np.argmax(traj["max_rib_deflection_m"]))
-        worst_step -= worst_step % built.settings.structure_every_steps  # the exchange it holds
-        worst_ns = worst_step * built.settings.dt_ns
-        shape = collector.deflection_shape(worst_ns)
+        shape = collector.deflection_shape(_worst_exchange_ns(collector.rows[:steps], columns, built))
         if shape is not None:
             traj = Trajectory(traj.table, traj.states, shape, traj.stop_reason)
     arrivals = collector.arrivals[:steps]
