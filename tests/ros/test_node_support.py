@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import time
 
+import pytest
 import rclpy
 from entry_dynamics.ros.node_support import drop_qos_event_handlers, lean_node_options
 from entry_dynamics.ros.qos import SIM_QOS
 from rclpy.context import Context
 from rclpy.event_handler import EventHandler
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from std_msgs.msg import String
 
 
@@ -39,3 +40,58 @@ def test_dropped_handlers_leave_a_working_node_that_destroys_cleanly() -> None:
     finally:
         executor.shutdown()
         rclpy.shutdown(context=context)
+
+
+def test_a_peer_waits_for_the_listeners_of_its_answers_on_its_writers_side(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import threading
+
+    from entry_dynamics.ros import node_support
+    from rclpy.parameter import Parameter
+
+    context = Context()
+    rclpy.init(context=context)
+    try:
+        def peer(wanted: int | None) -> tuple[rclpy.node.Node, rclpy.publisher.Publisher]:
+            overrides = [] if wanted is None else [Parameter("answer_subscribers", value=wanted)]
+            node = rclpy.create_node(f"peer_{wanted}", context=context, parameter_overrides=overrides)
+            return node, node.create_publisher(String, f"/answers_{wanted}", SIM_QOS)
+
+        node, answers = peer(None)  # a node started by hand: no count, no wait
+        node_support.await_answer_subscribers(node, answers)
+        assert node.get_parameter("answer_subscribers").value == 0
+
+        node, answers = peer(2)
+        listeners = rclpy.create_node("listeners", context=context)
+        for _ in range(2):
+            listeners.create_subscription(String, "/answers_2", lambda m: None, SIM_QOS)
+        node_support.await_answer_subscribers(node, answers)  # returns once both are matched
+        assert answers.get_subscription_count() == 2
+
+        node, answers = peer(3)  # a count nobody meets: it serves anyway after the wait
+        listeners.create_subscription(String, "/answers_3", lambda m: None, SIM_QOS)
+        monkeypatch.setattr(node_support, "ANSWER_SUBSCRIBERS_WAIT_S", 0.3)
+        node_support.await_answer_subscribers(node, answers)
+        assert answers.get_subscription_count() == 1
+        node, answers = peer(4)  # SIGTERM while waiting: rclpy shuts the context down
+        monkeypatch.setattr(node_support, "ANSWER_SUBSCRIBERS_WAIT_S", 30.0)
+        threading.Timer(0.2, rclpy.shutdown, kwargs={"context": context}).start()
+        with pytest.raises(ExternalShutdownException):
+            node_support.await_answer_subscribers(node, answers)
+    finally:
+        rclpy.try_shutdown(context=context)
+
+
+def test_the_launcher_counts_every_listener_of_each_peers_answers() -> None:
+    from entry_dynamics.ros import topics
+    from entry_sim.ros.launch import answer_subscribers
+
+    # the stepper, and the CLI's collector of the rib deflections
+    assert answer_subscribers(True, False, []) == {
+        "atmosphere": {"answer_subscribers": 1}, "rib_structure": {"answer_subscribers": 2}}
+    # a recording adds the recorder's reader of every topic; a rigid vehicle has no rib node
+    assert answer_subscribers(False, True, []) == {"atmosphere": {"answer_subscribers": 2}}
+    # the user's own subscriber (--wait-for-subscribers) of a peer's answers
+    assert answer_subscribers(True, True, [topics.FREESTREAM, topics.IMU]) == {
+        "atmosphere": {"answer_subscribers": 3}, "rib_structure": {"answer_subscribers": 3}}

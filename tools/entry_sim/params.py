@@ -49,12 +49,18 @@ def params_document(
     config: MissionConfig,
     stepper: dict[str, Any] | None = None,
     avionics: dict[str, Any] | None = None,
+    peers: dict[str, dict[str, Any]] | None = None,
 ) -> dict[str, Any]:
-    """The parameters file's content (ROS 2 layout: node -> ros__parameters -> name: value)."""
+    """The parameters file's content (ROS 2 layout: node -> ros__parameters -> name: value).
+
+    `peers`: node name -> parameters of the atmosphere and rib_structure nodes (the launcher's
+    `answer_subscribers`; a file for nodes started by hand has none).
+    """
     return {
         "/**": {"ros__parameters": {"mission_yaml": mission_json(config)}},
         "entry_dynamics": {"ros__parameters": {**stepper_defaults(), **(stepper or {})}},
         "avionics": {"ros__parameters": {**avionics_defaults(), **(avionics or {})}},
+        **{name: {"ros__parameters": dict(values)} for name, values in (peers or {}).items()},
     }
 
 
@@ -62,6 +68,7 @@ def params_yaml(
     config: MissionConfig,
     stepper: dict[str, Any] | None = None,
     avionics: dict[str, Any] | None = None,
+    peers: dict[str, dict[str, Any]] | None = None,
 ) -> str:
     """The parameters file as YAML text, with a header saying how to use it."""
     head = (
@@ -72,7 +79,8 @@ def params_yaml(
         "#   entry_dynamics_node --ros-args --params-file THIS.yaml\n"
         "# mission_yaml is the whole validated mission (JSON); edit the mission, not this line.\n"
     )
-    return head + yaml.safe_dump(params_document(config, stepper, avionics), sort_keys=False, width=1_000_000)
+    document = params_document(config, stepper, avionics, peers)
+    return head + yaml.safe_dump(document, sort_keys=False, width=1_000_000)
 
 
 def write_params(path: Path, text: str) -> Path:

@@ -14,6 +14,7 @@ from typing import Any
 
 from entry_dynamics.ros import messages, topics
 from entry_dynamics.ros.node_support import (
+    await_answer_subscribers,
     drop_qos_event_handlers,
     lean_node_options,
     mission_of,
@@ -44,6 +45,7 @@ class AtmosphereNode(Node):
         self.dt_ns = round(config.simulation.dt_s * 1e9)
         self._pub = self.create_publisher(PointCloud2, topics.FREESTREAM, SIM_QOS)
         self._status = self.create_publisher(String, topics.STATUS, SIM_QOS)
+        await_answer_subscribers(self, self._pub)  # every listener matched first (launcher)
         # taken serialized: the position is read from the CDR (`table_cdr`), the answer written so
         self.create_subscription(Odometry, topics.STATE, self._on_state, SIM_QOS, raw=True)
         from entry_dynamics.ros.diagnostics import Diagnostics

@@ -17,6 +17,7 @@ import numpy as np
 from entry_dynamics.ros import messages, topics
 from entry_dynamics.ros.errors import MessageError
 from entry_dynamics.ros.node_support import (
+    await_answer_subscribers,
     drop_qos_event_handlers,
     lean_node_options,
     mission_of,
@@ -42,6 +43,7 @@ class RibStructureNode(Node):
         self.ribs = build(config).ribs
         self._pub = self.create_publisher(PointCloud2, topics.RIB_DEFLECTIONS, SIM_QOS)
         self._status = self.create_publisher(String, topics.STATUS, SIM_QOS)
+        await_answer_subscribers(self, self._pub)  # every listener matched first (launcher)
         # taken serialized and read with numpy (`table_cdr`); the answer written so too
         self.create_subscription(PointCloud2, topics.RIB_LOADS, self._on_loads, SIM_QOS, raw=True)
         from entry_dynamics.ros.diagnostics import Diagnostics

@@ -5,6 +5,7 @@ from __future__ import annotations
 import gc
 import os
 import sys
+import time
 from collections.abc import Callable
 from typing import Any, cast
 
@@ -17,6 +18,40 @@ from rclpy.publisher import Publisher
 from rclpy.subscription import Subscription
 
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+
+
+ANSWER_SUBSCRIBERS_WAIT_S = 30.0
+"""How long a peer waits for the subscribers of its answers before it serves anyway (s)."""
+
+
+def await_answer_subscribers(node: Node, answers: Publisher, poll_s: float = 0.005) -> None:
+    """Block until the `answers` writer has matched the `answer_subscribers` parameter's number
+    of subscriptions (default 0: do not wait), before the node subscribes to its requests.
+
+    The stepper's start-up barrier waits for the peer's request reader, so this makes it wait
+    until every listener of the answers (the stepper, the run's CLI, its recorder: the launcher
+    counts them) is matched on the writer's own side: one that matched only on its reader's
+    side would miss the first answers. A launch without the count (a node started by hand)
+    does not wait. After ANSWER_SUBSCRIBERS_WAIT_S the node logs a warning and serves anyway.
+
+    Raises:
+        ExternalShutdownException: the context was shut down (SIGINT, SIGTERM) while waiting.
+    """
+    node.declare_parameter("answer_subscribers", 0)
+    wanted = int(node.get_parameter("answer_subscribers").value)
+    deadline = time.monotonic() + ANSWER_SUBSCRIBERS_WAIT_S
+    while True:
+        if not node.context.ok():
+            raise ExternalShutdownException()
+        if answers.get_subscription_count() >= wanted:
+            return
+        if time.monotonic() > deadline:
+            node.get_logger().warning(
+                f"{answers.topic_name}: {answers.get_subscription_count()} of {wanted} subscribers "
+                f"matched after {ANSWER_SUBSCRIBERS_WAIT_S:g} s; serving anyway"
+            )
+            return
+        time.sleep(poll_s)
 
 
 def mission_of(node: Node) -> Any:
