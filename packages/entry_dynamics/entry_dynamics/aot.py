@@ -33,10 +33,6 @@ from entry_dynamics.errors import KernelBuildError
 
 _HERE = Path(__file__).resolve().parent
 
-RETURN_TYPES = ("None", "bool", "float", "int", "np.ndarray")
-"""The return annotations a kernel exported here may have (``np.ndarray``: 1-D float64)."""
-
-
 def module_dir(cache_dir: Path | None) -> Path:
     """Where the ahead-of-time modules live: ``aot/`` of the kernel cache directory."""
     return (cache_dir if cache_dir is not None else _HERE / "__pycache__") / "aot"
@@ -204,6 +200,7 @@ def _compile(
         raise KernelBuildError(f"numba.pycc is not available: {err}") from err
     from numba import typeof, types
 
+    # the return annotations a kernel exported here may have (``np.ndarray``: 1-D float64)
     returns = {"None": types.void, "bool": types.boolean, "float": types.float64, "int": types.int64,
                "np.ndarray": types.float64[::1]}
     by_name = {fn.__name__: fn for fn in functions}
@@ -215,7 +212,7 @@ def _compile(
         annotation = _annotation(fn)
         if annotation not in returns:
             raise KernelBuildError(f"{kernel_name}: return annotation {annotation!r} is not one of "
-                                   f"{', '.join(RETURN_TYPES)}")
+                                   f"{', '.join(returns)}")
         cc.export(kernel_name, returns[annotation](*(typeof(a) for a in args)))(fn)
 
     base = pycc_compiler.Flags
