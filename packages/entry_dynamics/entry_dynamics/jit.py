@@ -85,6 +85,9 @@ MODES: dict[str, str] = {}
 _UNBUILDABLE: set[str] = set()
 """Kernel modules whose ahead-of-time build failed in this process."""
 
+_WARMED: set[str] = set()
+"""Kernel modules whose JIT dispatchers `warm_up` compiled or loaded in this process."""
+
 KERNEL_ENV = "ENTRY_SIM_KERNEL"
 """``jit``: never build nor load the ahead-of-time module (numba's JIT cache only)."""
 
@@ -142,7 +145,7 @@ def warm_up(
     cannot be built, compile or load numba's cached dispatchers with the `examples`' argument
     types (``(kernel name, arguments)``: the types the coupling loop passes)."""
     name = namespace["__name__"]
-    if MODES.get(name) == "aot":
+    if MODES.get(name) == "aot" or name in _WARMED:
         return
     if os.environ.get(KERNEL_ENV, "") != "jit" and name not in _UNBUILDABLE:
         from entry_dynamics import aot
@@ -163,6 +166,7 @@ def warm_up(
     with announce_compilation(f"the numba kernel ({name})"):
         for kernel_name, args in examples():
             namespace[kernel_name](*args)
+    _WARMED.add(name)
 
 
 def _import_array_maths_without_the_blas_probe() -> None:
