@@ -344,6 +344,7 @@ def run_ros_processes(
         context = Context()
         recorder: McapRecorder | None = None
         collector: _Collector | None = None
+        worst_ns: int | None = None  # the rib exchange whose deflections the trajectory keeps
         executor: SingleThreadedExecutor | None = None
         try:
             rclpy.init(context=context)
@@ -453,8 +454,8 @@ def run_ros_processes(
     steps, reason = done
     rows = np.vstack(collector.rows[:steps])
     traj = Trajectory.from_rows(rows, stop_reason=reason, columns=columns)
-    if collector.deflections:
-        shape = collector.deflection_shape(_worst_exchange_ns(collector.rows[:steps], columns, built))
+    if worst_ns is not None:
+        shape = collector.deflection_shape(worst_ns)
         if shape is not None:
             traj = Trajectory(traj.table, traj.states, shape, traj.stop_reason)
     arrivals = collector.arrivals[:steps]
