@@ -227,3 +227,30 @@ def test_a_paced_run_reports_its_timing_and_every_node_its_diagnostics(tmp_path:
     # stamps stay simulated time; the wall clock is a telemetry column, read back by analyze
     analysis = analyze_recording(read_recording(record))
     assert analysis.summary["timing"] == timing
+
+
+def test_a_recording_of_an_avionics_process_holds_the_command_of_every_step(tmp_path: Path) -> None:
+    """The avionics node started by ros-processes matches the recorder's reader of
+    /entry/command before it takes sensors (`answer_subscribers`), so no command is lost,
+    step 0's included."""
+    from mcap.reader import make_reader
+    from rclpy.serialization import deserialize_message
+    from sensor_msgs.msg import PointCloud2
+
+    record = tmp_path / "avionics.mcap"
+    cli = _cli([*SHORT, "--mode", "ros-processes", "--controller",
+                "entry_dynamics.reference_avionics:ReferenceAvionics", "--record", str(record)])
+    try:
+        _out, err = cli.communicate(timeout=180)
+    finally:
+        _end(cli)
+    assert cli.returncode == 0, err
+    stamps: dict[str, set[int]] = {topics.COMMAND: set(), topics.TELEMETRY: set()}
+    with record.open("rb") as handle:
+        for _schema, channel, message in make_reader(handle).iter_messages(topics=list(stamps)):
+            kind = JointState if channel.topic == topics.COMMAND else PointCloud2
+            stamp = deserialize_message(message.data, kind).header.stamp
+            stamps[channel.topic].add(stamp.sec * 1_000_000_000 + stamp.nanosec)
+    steps = stamps[topics.TELEMETRY]
+    assert len(steps) > 100 and min(steps) == 0
+    assert stamps[topics.COMMAND] == steps  # every step's command, and none for another step

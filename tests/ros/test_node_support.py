@@ -95,3 +95,23 @@ def test_the_launcher_counts_every_listener_of_each_peers_answers() -> None:
     # the user's own subscriber (--wait-for-subscribers) of a peer's answers
     assert answer_subscribers(True, True, [topics.FREESTREAM, topics.IMU]) == {
         "atmosphere": {"answer_subscribers": 3}, "rib_structure": {"answer_subscribers": 3}}
+    # an avionics node started by the run: its commands go to the stepper (and a recorder)
+    assert answer_subscribers(False, True, [topics.COMMAND], avionics=True) == {
+        "atmosphere": {"answer_subscribers": 2}, "avionics": {"answer_subscribers": 3}}
+
+
+def test_the_avionics_nodes_count_joins_its_other_parameters_in_the_parameters_file() -> None:
+    import yaml
+    from entry_sim import missions
+    from entry_sim.params import params_yaml
+    from entry_sim.ros.launch import answer_subscribers
+
+    peers = answer_subscribers(True, False, [], avionics=True)
+    text = params_yaml(missions.get("human-cargo", []), avionics={"controller": "m:C"}, peers=peers)
+    document = yaml.safe_load(text)
+    assert document["avionics"]["ros__parameters"]["controller"] == "m:C"
+    assert document["avionics"]["ros__parameters"]["answer_subscribers"] == 1
+    assert document["rib_structure"]["ros__parameters"] == {"answer_subscribers": 2}
+    # a file for nodes started by hand leaves the count out: they do not wait
+    by_hand = yaml.safe_load(params_yaml(missions.get("human-cargo", [])))
+    assert "answer_subscribers" not in by_hand["avionics"]["ros__parameters"]

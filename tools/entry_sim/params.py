@@ -53,14 +53,18 @@ def params_document(
 ) -> dict[str, Any]:
     """The parameters file's content (ROS 2 layout: node -> ros__parameters -> name: value).
 
-    `peers`: node name -> parameters of the atmosphere and rib_structure nodes (the launcher's
-    `answer_subscribers`; a file for nodes started by hand has none).
+    `peers`: node name -> parameters of the atmosphere, rib_structure and avionics nodes (the
+    launcher's `answer_subscribers`, added to the node's other parameters; a file for nodes
+    started by hand has none).
     """
+    extra = peers or {}
     return {
         "/**": {"ros__parameters": {"mission_yaml": mission_json(config)}},
         "entry_dynamics": {"ros__parameters": {**stepper_defaults(), **(stepper or {})}},
-        "avionics": {"ros__parameters": {**avionics_defaults(), **(avionics or {})}},
-        **{name: {"ros__parameters": dict(values)} for name, values in (peers or {}).items()},
+        "avionics": {"ros__parameters": {**avionics_defaults(), **(avionics or {}),
+                                         **extra.get("avionics", {})}},
+        **{name: {"ros__parameters": dict(values)} for name, values in extra.items()
+           if name != "avionics"},
     }
 
 

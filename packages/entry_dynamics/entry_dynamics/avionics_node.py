@@ -11,7 +11,9 @@ again, without stepping the controller twice.
 
 Parameters: `mission`, `overrides` (its `controller:` mapping configures the controller and its
 rib count sizes the sensors), `controller` (``file.py:Class`` or ``module:Class``) or
-`command_schedule` (a CSV). Run: ``avionics_node --ros-args --params-file hc.yaml -p
+`command_schedule` (a CSV), `answer_subscribers` (the listeners of `/entry/command` its writer
+matches before it subscribes to `/entry/sensors`: set by `ros-processes`, default 0, see
+`node_support.await_answer_subscribers`). Run: ``avionics_node --ros-args --params-file hc.yaml -p
 controller:=entry_dynamics.reference_avionics:ReferenceAvionics`` (or a parameters file).
 """
 
@@ -31,6 +33,7 @@ from entry_dynamics.errors import CommandError, ControllerError
 from entry_dynamics.ros import messages, topics
 from entry_dynamics.ros.errors import MessageError
 from entry_dynamics.ros.node_support import (
+    await_answer_subscribers,
     drop_qos_event_handlers,
     lean_node_options,
     mission_of,
@@ -66,6 +69,7 @@ class AvionicsNode(Node):
         self._answers: dict[int, bytes] = {}
         self._pub = self.create_publisher(JointState, topics.COMMAND, SIM_QOS)
         self._status = self.create_publisher(String, topics.STATUS, SIM_QOS)
+        await_answer_subscribers(self, self._pub)  # every listener matched first (launcher)
         # taken serialized and read with numpy; the command written as CDR (`table_cdr`)
         self.create_subscription(PointCloud2, topics.SENSORS, self._on_sensors, SIM_QOS, raw=True)
         from entry_dynamics.ros.diagnostics import Diagnostics

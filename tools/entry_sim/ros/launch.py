@@ -67,16 +67,19 @@ def telemetry_columns(
 
 
 def answer_subscribers(
-    ribs: bool, record: bool, wait_for_subscribers: list[str]
+    ribs: bool, record: bool, wait_for_subscribers: list[str], avionics: bool = False
 ) -> dict[str, dict[str, int]]:
     """The `answer_subscribers` of each peer node: who listens to its answers in this run (the
     stepper; this process's collector of `/entry/rib_deflections`; with a recording its
     recorder's reader of every topic; one more per `--wait-for-subscribers` naming the topic),
     all matched by the peer's writer before it takes requests (`node_support.
-    await_answer_subscribers`)."""
+    await_answer_subscribers`). `avionics`: the run starts an avionics node, whose answers are
+    `/entry/command` (the stepper and a recorder listen)."""
     counts = {"atmosphere": (topics.FREESTREAM, 1 + record)}
     if ribs:
         counts["rib_structure"] = (topics.RIB_DEFLECTIONS, 2 + record)
+    if avionics:
+        counts["avionics"] = (topics.COMMAND, 1 + record)
     return {node: {"answer_subscribers": n + wait_for_subscribers.count(topic)}
             for node, (topic, n) in counts.items()}
 
@@ -130,7 +133,8 @@ def start_node_processes(
                 "controller": controller or "",
                 "command_schedule": str(Path(command_schedule).resolve()) if command_schedule else "",
             },
-            peers=answer_subscribers(vehicle.rib_count > 0, record is not None, wait_for_subscribers or []),
+            peers=answer_subscribers(vehicle.rib_count > 0, record is not None, wait_for_subscribers or [],
+                                     avionics),
         ))
         launcher = ProcessLauncher(log_dir=path, params={}, params_file=params_file,
                                    fifo_priorities=dict(fifo_priorities or {}))
