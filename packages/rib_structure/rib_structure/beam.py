@@ -382,8 +382,10 @@ class RibInfluence:
                 and matrix.ndim == 2 and loads_n.shape[1] == matrix.shape[0]
                 and math.isfinite(float(np.add.reduce(loads_n, axis=None)))):
             # the per-step call (a float64 (n_rib, n_node) array, finite): what the checks
-            # below would pass, tested once (NaN or inf anywhere makes the sum non-finite)
-            return np.asarray(loads_n @ matrix)
+            # below would pass, tested once (NaN or inf anywhere makes the sum non-finite);
+            # np.dot is the same BLAS product as `@` for two matrices, with less dispatch
+            # around it (3 against 5 us per step in a coupled entry, bench/stepping.py)
+            return np.asarray(np.dot(loads_n, matrix))
         loads = self._checked_loads(loads_n)
         if self.per_rib:
             return np.matmul(loads[:, None, :], matrix)[:, 0, :]
