@@ -80,6 +80,13 @@ def _flow(y: Array, env: AtmosphereSample, scale: float = 1.0, newtonian: bool =
     return out
 
 
+def _rigid(packed: NewtonianPanels) -> Array:
+    """`kernel.rigid_panels` of packed panels (those before `first`)."""
+    out = np.empty(kernel.RIGID_SIZE)
+    kernel.rigid_panels(packed.normals, packed.load_matrix, packed.first, out)
+    return out
+
+
 def _deflection(mesh: SurfaceMesh, seed: int, scale: float = 0.2) -> Array:
     d = np.random.default_rng(seed).normal(0.0, scale, (mesh.n_rib, mesh.n_node))
     d[:, 0] = 0.0
@@ -122,13 +129,82 @@ def test_force_moment_is_newtonian_loads_on_a_deformed_mesh(mesh: SurfaceMesh, s
     flow = _flow(_state(rng), _env())
     cg = rng.normal(0.0, 1.0, 3)
     out = np.empty(6)
-    kernel.force_moment(packed.normals, packed.load_matrix, flow, cg, out)
+    kernel.force_moment(packed.normals, packed.load_matrix, _rigid(packed), flow, cg, out)
     want = newtonian_loads(panels, flow[9:12], flow[kernel.Q], flow[kernel.CP_MAX], cg)
     close(out[:3], want.force_body_n)
     close(out[3:], want.moment_body_nm)
     flow[9:12] = 0.0  # no speed, no load
-    kernel.force_moment(packed.normals, packed.load_matrix, flow, cg, out)
+    kernel.force_moment(packed.normals, packed.load_matrix, _rigid(packed), flow, cg, out)
     assert not out.any()
+
+
+def _packed_as_the_loop_packs(mesh: SurfaceMesh) -> tuple[Any, NewtonianPanels]:
+    """The undeformed mesh's panels with the skirt (the last block) as the tail."""
+    panels = panel_geometry(np.array(mesh.vertices_m), mesh.triangles)
+    first = mesh.n_triangles - mesh.n_skirt_triangles
+    return panels, NewtonianPanels(panels, np.array(mesh.triangles), first, mesh.skirt_vertex_start)
+
+
+def test_rigid_panels_are_the_quadratic_form_of_the_panels_before_the_skirt(mesh: SurfaceMesh) -> None:
+    _panels, packed = _packed_as_the_loop_packs(mesh)
+    first = packed.first
+    assert 0 < first < packed.normals.shape[1]
+    rigid = _rigid(packed)
+    assert rigid[0] == first
+    n, lm = packed.normals[:, :first], packed.load_matrix[:, :first]
+    s = np.einsum("ci,ai,bi->cab", lm, n, n)  # S_c = sum_i L_c,i n_i n_i^T, by numpy
+    upper = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]
+    for c in range(6):
+        close(rigid[5 + 6 * c : 11 + 6 * c], [s[c, a, b] for a, b in upper])
+    axis = rigid[1:4]
+    close(np.linalg.norm(axis), 1.0)
+    close(axis, n.sum(axis=1) / np.linalg.norm(n.sum(axis=1)))
+    # the smallest cone about the axis holding every rigid normal: cos = min a . n
+    cos_min = float((axis @ n).min())
+    close(rigid[4] - kernel.CONE_MARGIN, math.sqrt(1.0 - cos_min**2))
+    # a 70 degree sphere-cone: its forebody normals lie within about 20 degrees of the axis
+    assert 20.0 <= math.degrees(math.acos(cos_min)) < 25.0
+    # no rigid panel at all, or rigid panels facing every way: no cone, panel by panel
+    none = np.empty(kernel.RIGID_SIZE)
+    kernel.rigid_panels(packed.normals, packed.load_matrix, 0, none)
+    assert none[4] == 2.0 and not none[5:].any()
+    both = np.concatenate([packed.normals, -packed.normals], axis=1)
+    kernel.rigid_panels(both, np.concatenate([packed.load_matrix] * 2, axis=1), both.shape[1], none)
+    assert none[4] == 2.0
+
+
+@pytest.mark.parametrize("angle_deg", [0.0, 10.0, 60.0, 80.0, 100.0, 120.0, 180.0])
+def test_force_moment_takes_the_rigid_panels_whole_or_one_by_one_alike(
+    mesh: SurfaceMesh, angle_deg: float
+) -> None:
+    """Within the cone (whole: h^T S h), outside it (leeward: nothing) and across it (panel by
+    panel) the loads are Modified Newtonian, and equal those summed panel by panel."""
+    panels, packed = _packed_as_the_loop_packs(mesh)
+    rigid = _rigid(packed)
+    a = math.radians(angle_deg)
+    h = np.array([math.cos(a), 0.6 * math.sin(a), 0.8 * math.sin(a)])  # from the axis (+x)
+    toward = float(h @ rigid[1:4])
+    path = "whole" if toward > rigid[4] else "none" if toward < -rigid[4] else "one by one"
+    assert path == {0.0: "whole", 10.0: "whole", 60.0: "whole", 80.0: "one by one",
+                    100.0: "one by one", 120.0: "none", 180.0: "none"}[angle_deg]
+    flow = np.zeros(kernel.FLOW_SIZE)
+    flow[9:12] = 5000.0 * h
+    flow[kernel.Q], flow[kernel.CP_MAX] = 900.0, 1.83
+    cg = np.array([-1.5, 0.05, -0.02])
+    out, one_by_one = np.empty(6), np.empty(6)
+    kernel.force_moment(packed.normals, packed.load_matrix, rigid, flow, cg, out)
+    no_cone = rigid.copy()
+    no_cone[4] = 2.0
+    kernel.force_moment(packed.normals, packed.load_matrix, no_cone, flow, cg, one_by_one)
+    want = newtonian_loads(panels, flow[9:12], flow[kernel.Q], flow[kernel.CP_MAX], cg)
+    for got in (out, one_by_one):
+        close(got[:3], want.force_body_n)
+        close(got[3:], want.moment_body_nm)
+    # the kernel takes the path the cone says: only "whole" reads the sums
+    blank = rigid.copy()
+    blank[5:] = 0.0
+    kernel.force_moment(packed.normals, packed.load_matrix, blank, flow, cg, one_by_one)
+    assert np.array_equal(one_by_one, out) == (path != "whole")
 
 
 def test_derivative_is_the_6dof_equations_of_motion() -> None:
@@ -242,7 +318,7 @@ def test_rk4_step_is_the_integrator_with_the_loops_stages(mesh: SurfaceMesh) -> 
     want = rk4_step(rhs, 0.0, y, 0.05)
     out = np.empty(13)
     ok = kernel.rk4_step(y, rhs(0.0, y), 0.05, kernel.env_array(env), MARS.radius_m, 1.0, packed.normals,
-                         packed.load_matrix, cg, mass, terms, kernel.planet_array(MARS), out)
+                         packed.load_matrix, _rigid(packed), cg, mass, terms, kernel.planet_array(MARS), out)
     assert ok
     for part in (slice(0, 3), slice(3, 6), slice(6, 10), slice(10, 13)):
         close(out[part], want[part])
@@ -250,7 +326,7 @@ def test_rk4_step_is_the_integrator_with_the_loops_stages(mesh: SurfaceMesh) -> 
     bad = y.copy()
     bad[st.QUATERNION] = 0.0  # a zero quaternion cannot be renormalised: reported, not divided
     assert not kernel.rk4_step(bad, np.zeros(13), 0.05, kernel.env_array(env), MARS.radius_m, 1.0,
-                               packed.normals, packed.load_matrix, cg, mass, terms,
+                               packed.normals, packed.load_matrix, _rigid(packed), cg, mass, terms,
                                kernel.planet_array(MARS), out)
 
 
@@ -295,7 +371,7 @@ def test_rk4_actuated_is_the_integrator_with_the_actuators_loads(mesh: SurfaceMe
     want = rk4_step(rhs, t0, y, 0.05)
     out = np.empty(13)
     assert kernel.rk4_actuated(y, rhs(t0, y), 0.05, t0, kernel.env_array(env), MARS.radius_m, 1.0,
-                               packed.normals, packed.load_matrix, cg, mass, terms,
+                               packed.normals, packed.load_matrix, _rigid(packed), cg, mass, terms,
                                kernel.planet_array(MARS), params, out)
     for part in (slice(0, 3), slice(3, 6), slice(6, 10), slice(10, 13)):
         close(out[part], want[part])
@@ -303,10 +379,10 @@ def test_rk4_actuated_is_the_integrator_with_the_actuators_loads(mesh: SurfaceMe
     idle, plain = np.empty(13), np.empty(13)
     k1 = rhs(t0, y)
     kernel.rk4_actuated(y, k1, 0.05, t0, kernel.env_array(env), MARS.radius_m, 1.0, packed.normals,
-                        packed.load_matrix, cg, mass, terms, kernel.planet_array(MARS),
+                        packed.load_matrix, _rigid(packed), cg, mass, terms, kernel.planet_array(MARS),
                         np.zeros(kernel.ACT_SIZE), idle)
     kernel.rk4_step(y, k1, 0.05, kernel.env_array(env), MARS.radius_m, 1.0, packed.normals,
-                    packed.load_matrix, cg, mass, terms, kernel.planet_array(MARS), plain)
+                    packed.load_matrix, _rigid(packed), cg, mass, terms, kernel.planet_array(MARS), plain)
     assert np.array_equal(idle, plain)
 
 

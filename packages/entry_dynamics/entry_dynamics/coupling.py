@@ -257,6 +257,9 @@ class CouplingLoop:
         self._newtonian_arr = self.aero_database is None and self._extended is None
         panels = self._panels if isinstance(self._panels, NewtonianPanels) else self._panels.geometry
         self._normals, self._load_matrix = panels.normals, panels.load_matrix
+        # the rigid panels' sums as a quadratic form in the flow direction (they never move)
+        self._rigid_sums = np.zeros(kernel.RIGID_SIZE)
+        kernel.rigid_panels(self._normals, self._load_matrix, panels.first, self._rigid_sums)
         n_rib, n_node = self.vehicle.rib_count, self.vehicle.rib_nodes
         self._rib_loads_arr = np.zeros((n_rib, n_node))
         self._skirt_arr = np.zeros((max(mesh.n_vertices - mesh.skirt_vertex_start, 0), 3))
@@ -389,8 +392,8 @@ class CouplingLoop:
             mx, my, mz = np.asarray(moment, dtype=float).tolist()
             return fx, fy, fz, mx, my, mz
         if self.compiled and self._kernel_panels:  # the flow of the last _flow call is `flow`
-            kernel.force_moment(self._normals, self._load_matrix, self._flow_arr, self._cg_arr,
-                                self._loads_arr)
+            kernel.force_moment(self._normals, self._load_matrix, self._rigid_sums, self._flow_arr,
+                                self._cg_arr, self._loads_arr)
             fx, fy, fz, mx, my, mz = self._loads_arr.tolist()
             return fx, fy, fz, mx, my, mz
         return self._panels.force_moment(vx, vy, vz, q_pa, cp_max, self._cg)
@@ -593,8 +596,9 @@ class CouplingLoop:
             self.y = np.empty(st.STATE_SIZE)
             if not kernel.rk4_actuated(y, first, self.settings.dt_ns * 1e-9, t0, self._env_array(env),
                                        self._radius_m, self.settings.pressure_scale, self._normals,
-                                       self._load_matrix, self._cg_arr, self._total_mass_kg,
-                                       self._inertia_arr, self._planet_arr, self._actuation(act),
+                                       self._load_matrix, self._rigid_sums, self._cg_arr,
+                                       self._total_mass_kg, self._inertia_arr, self._planet_arr,
+                                       self._actuation(act),
                                        self.y):
                 _renormalize(self.y, st.QUATERNION)  # raises NumericalError naming the norm
             act.advance()
@@ -690,7 +694,8 @@ class CouplingLoop:
         code = kernel.structure_and_step(
             due, self._rib_basis, self._rib_x, deflection, self._zero_hinge, self._interp_rib,
             self._interp_weight, self._tail_triangles, self._panels.first, self._normals,
-            self._load_matrix, self._node_row, node_mass, rigid, rigid_cg, rigid_inertia, skirt,
+            self._load_matrix, self._rigid_sums, self._node_row, node_mass, rigid, rigid_cg,
+            rigid_inertia, skirt,
             positions, cg, inertia, terms, y, flow, env_arr, self._planet_arr, self._consts,
             time_ns * 1e-9, k, bool(env.extrapolated), not stop, aero, k1, row, y_next,
         )
@@ -736,7 +741,7 @@ class CouplingLoop:
         out = np.empty(st.STATE_SIZE)
         if not kernel.rk4_step(y, first, self.settings.dt_ns * 1e-9, env, self._radius_m,
                                self.settings.pressure_scale, self._normals, self._load_matrix,
-                               self._cg_arr, self._total_mass_kg, self._inertia_arr,
+                               self._rigid_sums, self._cg_arr, self._total_mass_kg, self._inertia_arr,
                                self._planet_arr, out):
             _renormalize(out, st.QUATERNION)  # raises NumericalError naming the norm
         return out

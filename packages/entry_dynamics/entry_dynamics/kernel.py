@@ -7,8 +7,10 @@ the skirt's deformation and the new panel products, the mass properties, the 6-D
 and the RK4 step. The readable numpy functions (`aero`, `load_transfer`, `mesh`, `mass`, `eom`,
 `integrator`) are the reference: `tests/entry_dynamics/test_kernel.py` holds each kernel to
 them at 1e-12 relative, the whole entry to 1e-9. The sums here run panel by panel (numpy's
-dot products add in blocks), so results agree to round-off, not bit for bit; every mode runs
-these same kernels, so modes stay bit-identical with each other.
+dot products add in blocks), and the rigid panels' sums are regrouped once per vehicle into a
+quadratic form in the flow direction (:func:`rigid_panels`, used while the flow meets all of
+them), so results agree to round-off, not bit for bit; every mode runs these same kernels, so
+modes stay bit-identical with each other.
 
 Array layouts (the coupling loop builds them once):
 
@@ -16,6 +18,8 @@ Array layouts (the coupling loop builds them once):
 * flow (FLOW_SIZE,): C_n2b row by row [0:9], vx, vy, vz (m/s, body frame, relative to the
   air) [9:12], speed (m/s) [12], density (kg/m^3) [13], q (Pa) [14], Mach [15], cp_max [16].
 * normals (3, nt), load_matrix (6, nt): `aero.NewtonianPanels` (rows 2 A n, c x 2 A n).
+* rigid_sums (RIGID_SIZE,): :func:`rigid_panels` of the panels before the skirt (their sums as a
+  quadratic form in the flow direction, used whenever the flow meets all of them or none).
 * planet (4,): GM (m^3/s^2), radius (m), J2, rotation rate (rad/s).
 * inertia (19,): `eom.inertia_terms`.
 """
@@ -114,13 +118,83 @@ def flow_state(
         out[CP_MAX] = 0.0
 
 
+RIGID_SIZE = 41
+"""Values of :func:`rigid_panels`: the first skirt panel (a float), the unit axis (3) and the
+sine (plus CONE_MARGIN; 2.0 when there is no such cone) of the smallest cone about it holding
+every rigid panel's normal, then the 36 sums S_c,ab = sum_i L_c,i n_i,a n_i,b over the rigid
+panels i, row c of the load matrix, (a, b) in the order xx, xy, xz, yy, yz, zz."""
+CONE_MARGIN = 1e-9
+"""Added to the cone's sine: the windward test's margin over the round-off of n . v_hat."""
+
+
+@njit
+def rigid_panels(normals: np.ndarray, load_matrix: np.ndarray, first: int, out: np.ndarray) -> None:
+    """The rigid panels' (0 to `first`, they never move) Modified Newtonian sums as a quadratic
+    form, into `out` (RIGID_SIZE,).
+
+    Their part of :func:`force_moment`'s six sums is sum_i L_c,i max(n_i . h, 0)^2 for the flow
+    direction h. When the flow meets every one of them (n_i . h > 0 for all i) that is
+    sum_i L_c,i (n_i . h)^2 = h^T S_c h with S_c = sum_i L_c,i n_i n_i^T: the same sum,
+    regrouped (equal to round-off), independent of h and so taken once per vehicle. Every n_i
+    lies within the cone about the axis a (the normalised sum of the normals) of half-angle
+    theta, cos theta = min_i a . n_i; a . h > sin theta puts h within 90 degrees - theta of
+    a, so n_i . h > 0 for all i (and a . h < -sin theta: n_i . h < 0 for all i, no load).
+    Degenerate panels (zero normal) carry no load and are left out of the cone.
+    """
+    out[:] = 0.0
+    out[0] = first
+    out[4] = 2.0  # no cone (yet): the panels are summed one by one
+    ax = ay = az = 0.0
+    for i in range(first):
+        ax += normals[0, i]
+        ay += normals[1, i]
+        az += normals[2, i]
+    norm = math.sqrt(ax * ax + ay * ay + az * az)
+    if not norm > 0.0:
+        return
+    ax, ay, az = ax / norm, ay / norm, az / norm
+    cos_min = 1.0
+    for i in range(first):
+        nx, ny, nz = normals[0, i], normals[1, i], normals[2, i]
+        if nx != 0.0 or ny != 0.0 or nz != 0.0:
+            cos_min = min(cos_min, ax * nx + ay * ny + az * nz)
+    out[1], out[2], out[3] = ax, ay, az
+    if cos_min > 0.0:
+        out[4] = math.sqrt(max(1.0 - cos_min * cos_min, 0.0)) + CONE_MARGIN
+    for i in range(first):
+        nx, ny, nz = normals[0, i], normals[1, i], normals[2, i]
+        xx, xy, xz, yy, yz, zz = nx * nx, nx * ny, nx * nz, ny * ny, ny * nz, nz * nz
+        for c in range(6):
+            lc = load_matrix[c, i]
+            b = 5 + 6 * c
+            out[b] += lc * xx
+            out[b + 1] += lc * xy
+            out[b + 2] += lc * xz
+            out[b + 3] += lc * yy
+            out[b + 4] += lc * yz
+            out[b + 5] += lc * zz
+
+
+@njit
+def _quadratic(
+    sums: np.ndarray, b: int, xx: float, xy: float, xz: float, yy: float, yz: float, zz: float
+) -> float:
+    """h^T S h of the six entries of S from sums[b] on (xx, xy, xz, yy, yz, zz), with the
+    products of h given as hx^2, 2 hx hy, 2 hx hz, hy^2, 2 hy hz, hz^2."""
+    return (sums[b] * xx + sums[b + 1] * xy + sums[b + 2] * xz + sums[b + 3] * yy
+            + sums[b + 4] * yz + sums[b + 5] * zz)
+
+
 @njit
 def force_moment(
-    normals: np.ndarray, load_matrix: np.ndarray, flow: np.ndarray, cg: np.ndarray, out: np.ndarray
+    normals: np.ndarray, load_matrix: np.ndarray, rigid_sums: np.ndarray, flow: np.ndarray,
+    cg: np.ndarray, out: np.ndarray,
 ) -> None:
     """Modified Newtonian force (N) and moment about `cg` (N m), body frame, into `out` (6,).
 
-    `aero.NewtonianPanels.force_moment`: cp = cp_max (n . v_hat)^2 on windward panels.
+    `aero.NewtonianPanels.force_moment`: cp = cp_max (n . v_hat)^2 on windward panels. The
+    rigid panels come from their quadratic form (`rigid_sums`, :func:`rigid_panels`) when the flow
+    meets all of them or none, else panel by panel as the skirt's always are.
     """
     vx, vy, vz = flow[9], flow[10], flow[11]
     speed = math.sqrt(vx * vx + vy * vy + vz * vz)
@@ -129,7 +203,21 @@ def force_moment(
         return
     hx, hy, hz = vx / speed, vy / speed, vz / speed
     s0 = s1 = s2 = s3 = s4 = s5 = 0.0
-    for i in range(normals.shape[1]):
+    start = 0
+    toward = hx * rigid_sums[1] + hy * rigid_sums[2] + hz * rigid_sums[3]
+    if toward > rigid_sums[4]:  # every rigid panel windward: h^T S_c h
+        start = int(rigid_sums[0])
+        xx, xy, xz = hx * hx, 2.0 * hx * hy, 2.0 * hx * hz
+        yy, yz, zz = hy * hy, 2.0 * hy * hz, hz * hz
+        s0 = _quadratic(rigid_sums, 5, xx, xy, xz, yy, yz, zz)
+        s1 = _quadratic(rigid_sums, 11, xx, xy, xz, yy, yz, zz)
+        s2 = _quadratic(rigid_sums, 17, xx, xy, xz, yy, yz, zz)
+        s3 = _quadratic(rigid_sums, 23, xx, xy, xz, yy, yz, zz)
+        s4 = _quadratic(rigid_sums, 29, xx, xy, xz, yy, yz, zz)
+        s5 = _quadratic(rigid_sums, 35, xx, xy, xz, yy, yz, zz)
+    elif toward < -rigid_sums[4]:  # every rigid panel leeward: no load
+        start = int(rigid_sums[0])
+    for i in range(start, normals.shape[1]):
         s = hx * normals[0, i] + hy * normals[1, i] + hz * normals[2, i]
         if s > 0.0:
             s *= s
@@ -215,13 +303,13 @@ def derivative(
 @njit
 def stage(
     y: np.ndarray, env: np.ndarray, radius_m: float, pressure_scale: float, normals: np.ndarray,
-    load_matrix: np.ndarray, cg: np.ndarray, mass_kg: float, inertia: np.ndarray,
-    planet: np.ndarray, flow: np.ndarray, loads: np.ndarray, out: np.ndarray,
+    load_matrix: np.ndarray, rigid_sums: np.ndarray, cg: np.ndarray, mass_kg: float,
+    inertia: np.ndarray, planet: np.ndarray, flow: np.ndarray, loads: np.ndarray, out: np.ndarray,
 ) -> None:
     """dy/dt at `y` on the current panels and mass (an RK4 stage), into `out`; `flow` and
     `loads` are work arrays (left holding this evaluation's)."""
     flow_state(y, env, radius_m, pressure_scale, True, flow)
-    force_moment(normals, load_matrix, flow, cg, loads)
+    force_moment(normals, load_matrix, rigid_sums, flow, cg, loads)
     derivative(y, flow, loads, mass_kg, inertia, planet, out)
 
 
@@ -260,8 +348,8 @@ def _rk4_combine(
 @njit
 def rk4_step(
     y0: np.ndarray, k1: np.ndarray, h: float, env: np.ndarray, radius_m: float,
-    pressure_scale: float, normals: np.ndarray, load_matrix: np.ndarray, cg: np.ndarray,
-    mass_kg: float, inertia: np.ndarray, planet: np.ndarray, out: np.ndarray,
+    pressure_scale: float, normals: np.ndarray, load_matrix: np.ndarray, rigid_sums: np.ndarray,
+    cg: np.ndarray, mass_kg: float, inertia: np.ndarray, planet: np.ndarray, out: np.ndarray,
 ) -> bool:
     """One RK4 step of the unactuated Modified Newtonian vehicle from `y0` (whose derivative
     `k1` is given) over `h` s, into `out`, quaternion renormalised: `integrator.rk4_step`
@@ -273,14 +361,14 @@ def rk4_step(
     loads = np.empty(6)
     k2, k3, k4, yt = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     _offset(y0, half, k1, yt)
-    stage(yt, env, radius_m, pressure_scale, normals, load_matrix, cg, mass_kg, inertia, planet,
-          flow, loads, k2)
+    stage(yt, env, radius_m, pressure_scale, normals, load_matrix, rigid_sums, cg, mass_kg, inertia,
+          planet, flow, loads, k2)
     _offset(y0, half, k2, yt)
-    stage(yt, env, radius_m, pressure_scale, normals, load_matrix, cg, mass_kg, inertia, planet,
-          flow, loads, k3)
+    stage(yt, env, radius_m, pressure_scale, normals, load_matrix, rigid_sums, cg, mass_kg, inertia,
+          planet, flow, loads, k3)
     _offset(y0, h, k3, yt)
-    stage(yt, env, radius_m, pressure_scale, normals, load_matrix, cg, mass_kg, inertia, planet,
-          flow, loads, k4)
+    stage(yt, env, radius_m, pressure_scale, normals, load_matrix, rigid_sums, cg, mass_kg, inertia,
+          planet, flow, loads, k4)
     return _rk4_combine(y0, h, k1, k2, k3, k4, out)
 
 
@@ -302,16 +390,16 @@ def lag_value(a0: float, c: float, h_s: float, tau_s: float) -> float:
 @njit
 def actuated_stage(
     y: np.ndarray, t_s: float, t0_s: float, env: np.ndarray, radius_m: float,
-    pressure_scale: float, normals: np.ndarray, load_matrix: np.ndarray, cg: np.ndarray,
-    mass_kg: float, inertia: np.ndarray, planet: np.ndarray, act: np.ndarray, flow: np.ndarray,
-    loads: np.ndarray, out: np.ndarray,
+    pressure_scale: float, normals: np.ndarray, load_matrix: np.ndarray, rigid_sums: np.ndarray,
+    cg: np.ndarray, mass_kg: float, inertia: np.ndarray, planet: np.ndarray, act: np.ndarray,
+    flow: np.ndarray, loads: np.ndarray, out: np.ndarray,
 ) -> None:
     """:func:`stage` with the actuators' loads at time `t_s` of the step that began at `t0_s`:
     the RCS torque lagging toward its command (`ActuatorSet.torque_at`) and the parachute's
     drag through its attachment point (`actuators.parachute_loads` at `inflation_fraction`),
     added as `CouplingLoop._actuated_loads` adds them ((aero + RCS) + parachute)."""
     flow_state(y, env, radius_m, pressure_scale, True, flow)
-    force_moment(normals, load_matrix, flow, cg, loads)
+    force_moment(normals, load_matrix, rigid_sums, flow, cg, loads)
     h_s = t_s - t0_s
     tau = act[6]
     tx = lag_value(act[0], act[3], h_s, tau)
@@ -340,8 +428,8 @@ def actuated_stage(
 @njit
 def rk4_actuated(
     y0: np.ndarray, k1: np.ndarray, h: float, t0_s: float, env: np.ndarray, radius_m: float,
-    pressure_scale: float, normals: np.ndarray, load_matrix: np.ndarray, cg: np.ndarray,
-    mass_kg: float, inertia: np.ndarray, planet: np.ndarray, act: np.ndarray, out: np.ndarray,
+    pressure_scale: float, normals: np.ndarray, load_matrix: np.ndarray, rigid_sums: np.ndarray,
+    cg: np.ndarray, mass_kg: float, inertia: np.ndarray, planet: np.ndarray, act: np.ndarray, out: np.ndarray,
 ) -> bool:
     """:func:`rk4_step` of a Modified Newtonian vehicle with actuators (`act`, ACT_SIZE): the
     stages at t0 + h/2, t0 + h/2 and t0 + h are :func:`actuated_stage`'s, as
@@ -352,14 +440,14 @@ def rk4_actuated(
     loads = np.empty(6)
     k2, k3, k4, yt = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     _offset(y0, half, k1, yt)
-    actuated_stage(yt, t0_s + half, t0_s, env, radius_m, pressure_scale, normals, load_matrix, cg,
-                   mass_kg, inertia, planet, act, flow, loads, k2)
+    actuated_stage(yt, t0_s + half, t0_s, env, radius_m, pressure_scale, normals, load_matrix, rigid_sums,
+                   cg, mass_kg, inertia, planet, act, flow, loads, k2)
     _offset(y0, half, k2, yt)
-    actuated_stage(yt, t0_s + half, t0_s, env, radius_m, pressure_scale, normals, load_matrix, cg,
-                   mass_kg, inertia, planet, act, flow, loads, k3)
+    actuated_stage(yt, t0_s + half, t0_s, env, radius_m, pressure_scale, normals, load_matrix, rigid_sums,
+                   cg, mass_kg, inertia, planet, act, flow, loads, k3)
     _offset(y0, h, k3, yt)
-    actuated_stage(yt, t0_s + h, t0_s, env, radius_m, pressure_scale, normals, load_matrix, cg,
-                   mass_kg, inertia, planet, act, flow, loads, k4)
+    actuated_stage(yt, t0_s + h, t0_s, env, radius_m, pressure_scale, normals, load_matrix, rigid_sums,
+                   cg, mass_kg, inertia, planet, act, flow, loads, k4)
     return _rk4_combine(y0, h, k1, k2, k3, k4, out)
 
 
@@ -707,9 +795,9 @@ def structure_and_step(
     deform: bool, rib_basis: np.ndarray, rib_x: np.ndarray, deflection: np.ndarray,
     hinge: np.ndarray, interp_rib: np.ndarray, interp_weight: np.ndarray,
     tail_triangles: np.ndarray, first: int, normals: np.ndarray, load_matrix: np.ndarray,
-    node_row: np.ndarray, node_mass: np.ndarray, rigid_mass_kg: float, rigid_cg: np.ndarray,
-    rigid_inertia: np.ndarray, skirt: np.ndarray, positions: np.ndarray, cg: np.ndarray,
-    inertia: np.ndarray, terms: np.ndarray, y: np.ndarray, flow: np.ndarray, env: np.ndarray,
+    rigid_sums: np.ndarray, node_row: np.ndarray, node_mass: np.ndarray, rigid_mass_kg: float,
+    rigid_cg: np.ndarray, rigid_inertia: np.ndarray, skirt: np.ndarray, positions: np.ndarray,
+    cg: np.ndarray, inertia: np.ndarray, terms: np.ndarray, y: np.ndarray, flow: np.ndarray, env: np.ndarray,
     planet: np.ndarray, consts: np.ndarray, time_s: float, step: int, extrapolated: bool,
     integrate: bool, aero: np.ndarray, k1: np.ndarray, row: np.ndarray, y_next: np.ndarray,
 ) -> int:
@@ -735,7 +823,7 @@ def structure_and_step(
         terms[:] = new_terms
         if not terms[18] > 0.0:
             return STEP_INERTIA
-    force_moment(normals, load_matrix, flow, cg, aero)
+    force_moment(normals, load_matrix, rigid_sums, flow, cg, aero)
     for i in range(3):
         aero[6 + i] = aero[i] / total_mass_kg
     derivative(y, flow, aero, total_mass_kg, terms, planet, k1)
@@ -747,7 +835,7 @@ def structure_and_step(
     else:
         code = STEP_ROW
     if integrate and not rk4_step(y, k1, dt_s, env, radius_m, pressure_scale, normals, load_matrix,
-                                  cg, total_mass_kg, terms, planet, y_next):
+                                  rigid_sums, cg, total_mass_kg, terms, planet, y_next):
         return STEP_QUATERNION
     return code
 
@@ -763,6 +851,8 @@ def examples() -> list[tuple[str, tuple[Any, ...]]]:
     loads = np.zeros(6)
     normals = np.zeros((3, 2))
     load_matrix = np.zeros((6, 2))
+    rigid_sums = np.zeros(RIGID_SIZE)
+    rigid_sums[4] = 2.0
     cg = np.zeros(3)
     terms = np.ones(19)
     out = np.zeros(13)
@@ -775,13 +865,14 @@ def examples() -> list[tuple[str, tuple[Any, ...]]]:
     return [
         ("cp_max_rayleigh", (10.0, 1.3)),
         ("flow_state", (y, env, 0.0, 1.0, True, flow)),
-        ("force_moment", (normals, load_matrix, flow, cg, loads)),
+        ("rigid_panels", (normals, load_matrix, 1, np.zeros(RIGID_SIZE))),
+        ("force_moment", (normals, load_matrix, rigid_sums, flow, cg, loads)),
         ("derivative", (y, flow, loads, 1.0, terms, planet, out)),
-        ("rk4_step", (y, out, 0.1, env, 0.0, 1.0, normals, load_matrix, cg, 1.0, terms, planet,
-                      np.zeros(13))),
+        ("rk4_step", (y, out, 0.1, env, 0.0, 1.0, normals, load_matrix, rigid_sums, cg, 1.0, terms,
+                      planet, np.zeros(13))),
         ("renormalize", (y.copy(),)),
-        ("rk4_actuated", (y, out, 0.1, 0.0, env, 0.0, 1.0, normals, load_matrix, cg, 1.0, terms,
-                          planet, act, np.zeros(13))),
+        ("rk4_actuated", (y, out, 0.1, 0.0, env, 0.0, 1.0, normals, load_matrix, rigid_sums, cg, 1.0,
+                          terms, planet, act, np.zeros(13))),
         ("add_point_masses", (1.0, cg, np.eye(3), np.ones(2), np.zeros((2, 3)), np.zeros(3),
                               np.zeros((3, 3)))),
         ("rib_loads", (normals, load_matrix, 0, flow, np.zeros((2, 3)), index, True, grid)),
@@ -800,7 +891,7 @@ def examples() -> list[tuple[str, tuple[Any, ...]]]:
         ("flow_and_rib_loads", (y, env, 0.0, 1.0, normals, load_matrix, 0, np.zeros((2, 3)), index,
                                 True, True, flow, grid)),
         ("structure_and_step", (True, basis, np.ones(2), grid, np.zeros(1), interp_rib,
-                                np.zeros((1, 2)), tail, 1, normals, load_matrix, index,
+                                np.zeros((1, 2)), tail, 1, normals, load_matrix, rigid_sums, index,
                                 np.ones(2), 1.0, cg, np.eye(3), np.zeros((3, 3)), np.zeros((2, 3)),
                                 np.zeros(3), np.eye(3), np.ones(19), y, flow, env, planet,
                                 np.ones(CONST_SIZE), 0.0, 0, False, True, np.zeros(9),
