@@ -715,10 +715,13 @@ class CouplingLoop:
             row, _sensed = self._record_row(k, time_ns, y.tolist(), self._flow_values(), loads6, env)
         if self._timing is not None:
             row = np.concatenate([row, self._timing()])
-        record = StepRecord(  # the three vectors are views of this step's own `aero`
-            step=k, time_ns=time_ns, values=row, y=y.copy(), force_body_n=aero[:3],
+        # the record holds the step's own arrays, not copies: the three vectors are views of
+        # `aero`; y, the deflections and the loads are never written after they are made (the
+        # next state, deflections and loads are new arrays; held ones are shared read-only)
+        record = StepRecord(
+            step=k, time_ns=time_ns, values=row, y=y, force_body_n=aero[:3],
             moment_body_nm=aero[3:6], specific_force_body_mps2=aero[6:],
-            deflection_m=self.deflection_m.copy(), loads_n=loads.copy(), columns=self.columns,
+            deflection_m=self.deflection_m, loads_n=loads, columns=self.columns,
         )
         record = self._with_imu(record, y)
         self._emit(k, time_ns, record, self._flow_values)  # `flow` still holds the step's

@@ -54,7 +54,7 @@ _INDEX = {name: i for i, name in enumerate(COLUMNS)}
 
 @dataclass(frozen=True)
 class StepRecord:
-    """Outputs of one step.
+    """Outputs of one step (its arrays may be the coupling loop's own: read them, do not write).
 
     Attributes:
         step: step index k.
