@@ -124,12 +124,12 @@ class Trajectory:
         if not records:
             empty = {name: np.zeros(0) for name in COLUMNS}
             return cls(empty, np.zeros((0, 13)), stop_reason=stop_reason)
-        rows = np.vstack([r.values for r in records])
+        rows = np.array([r.values for r in records])  # the rows stacked (np.vstack's values)
         table = {name: rows[:, i].copy() for i, name in enumerate(records[0].columns)}
         worst = int(np.argmax(table["max_rib_deflection_m"]))
         return cls(
             table,
-            np.vstack([r.y for r in records]),
+            np.array([r.y for r in records]),
             records[worst].deflection_m.copy(),
             stop_reason,
         )
