@@ -54,10 +54,10 @@ PER_STEP_TOPICS = (topics.CLOCK, topics.STATE, topics.FREESTREAM, topics.AERO, t
 vehicle with ribs)."""
 
 
-def _worst_exchange_ns(rows: list[Any], columns: tuple[str, ...], built: Built) -> int:
+def _worst_exchange_ns(rows: np.ndarray, columns: tuple[str, ...], built: Built) -> int:
     """Stamp (ns) of the rib exchange whose deflections the step of the largest rib deflection
-    holds (telemetry `rows` of the run)."""
-    deflection = np.asarray(rows, dtype=float)[:, columns.index("max_rib_deflection_m")]
+    holds (telemetry `rows` of the run, one per step)."""
+    deflection = rows[:, columns.index("max_rib_deflection_m")]
     worst_step = int(np.argmax(deflection))
     worst_step -= worst_step % built.settings.structure_every_steps  # the exchange it holds
     return worst_step * built.settings.dt_ns
@@ -416,13 +416,13 @@ def run_ros_processes(
                         f"the run ended but only {len(collector.rows)} telemetry messages arrived"
                     )
                 spin()
+            rows = np.array(collector.rows[: done[0]], dtype=float)  # the run's telemetry, once
             # the rib_structure process publishes its own answers: the last ones may arrive after
             # the stepper's telemetry (no order across publishers). The trajectory keeps the
             # deflections of its worst step only: wait for that one. (The first answers can miss
             # this process when the rib_structure writer matched its reader after step 0: the
             # stepper's barrier sees readers from its own side of the discovery, not the writer's.)
-            worst_ns = (_worst_exchange_ns(collector.rows[: done[0]], columns, built)
-                        if vehicle.rib_count else None)
+            worst_ns = _worst_exchange_ns(rows, columns, built) if vehicle.rib_count else None
             while worst_ns is not None and worst_ns not in collector.deflections:
                 if time.monotonic() > deadline:
                     raise RunFailedError(
@@ -434,8 +434,7 @@ def run_ros_processes(
             if recorder is not None:
                 _drain(recorder, lambda: executor.spin_once(timeout_sec=0.05), done[0], vehicle.rib_count > 0,
                        built)
-                recorder.set_run(done[0], done[1],
-                                 digest=trajectory_digest(np.array(collector.rows[: done[0]])))
+                recorder.set_run(done[0], done[1], digest=trajectory_digest(rows))
         except BaseException as err:
             if recorder is not None:
                 steps_so_far = len(collector.rows) if collector is not None else 0
@@ -452,7 +451,6 @@ def run_ros_processes(
                 collector.destroy_node()
             rclpy.try_shutdown(context=context)
     steps, reason = done
-    rows = np.vstack(collector.rows[:steps])
     traj = Trajectory.from_rows(rows, stop_reason=reason, columns=columns)
     if worst_ns is not None:
         shape = collector.deflection_shape(worst_ns)
